@@ -1,0 +1,55 @@
+# polinav — two commands on a fresh clone: `make run` and `make test`.
+# Everything installs into .venv at the repository root, once (a stamp file keeps it quick).
+PY_SYS ?= python3
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+PYTEST_ARGS ?=
+SHELL := /bin/bash
+.SHELLFLAGS := -o pipefail -c
+# pip on these machines warns about absent local index folders; keep the install readable
+QUIET := 2> >(grep -v -e 'is ignored: it is neither' >&2)
+
+.PHONY: run serve chat test bench eval train plots clean-venv help
+
+help:
+	@echo "make run    - server on the simulated Pepper + the chat client"
+	@echo "make test   - the whole test suite"
+	@echo "make serve  - the robot server alone (python -m server)"
+	@echo "make bench  - benchmarks (medians, p95/p99 on this machine)"
+	@echo "make eval   - model evaluation (NLU, politeness)"
+	@echo "make train  - retrain every model from data/ (and ../shared where present)"
+
+$(STAMP): pyproject.toml scripts/install_snips.sh
+	@test -x $(PY) || $(PY_SYS) -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip $(QUIET)
+	# torch first, pinned: a CPU build that installs from this machine's disk
+	$(PY) -m pip install -q torch==2.13.0 $(QUIET)
+	# numpy before pybullet (pybullet needs it at import)
+	$(PY) -m pip install -q numpy $(QUIET)
+	$(PY) -m pip install -q -e '.[dev]' $(QUIET)
+	bash scripts/install_snips.sh $(PY)
+	@touch $(STAMP)
+
+venv: $(STAMP)
+
+run: $(STAMP)
+	$(PY) -m scripts.run
+
+serve: $(STAMP)
+	$(PY) -m server
+
+test: $(STAMP)
+	$(PY) -m pytest $(PYTEST_ARGS)
+
+bench: $(STAMP)
+	$(PY) -m benchmarks
+
+eval: $(STAMP)
+	$(PY) -m models.evaluate
+
+train: $(STAMP)
+	$(PY) -m models.train
+
+clean-venv:
+	rm -rf $(VENV)

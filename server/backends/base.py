@@ -1,0 +1,169 @@
+"""The robot-backend interface: what the motion and state managers call.
+
+Names and units follow NAOqi's ALMotion / ALLeds / ALTextToSpeech so a Pepper programmer
+feels at home, and so the real-robot backend (`naoqi.py`) is a thin translation:
+metres, radians, seconds (of *robot* time: simulated seconds on the sim), robot frame
+x forward, y left, theta counter-clockwise (REP-103).
+
+Every backend is thread-safe: the Flask routes, the dead-man watchdog and the navigator's
+control loop call it from different threads.
+"""
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Pose2D:
+    x: float = 0.0
+    y: float = 0.0
+    theta: float = 0.0
+
+
+@dataclass(frozen=True)
+class Velocity2D:
+    vx: float = 0.0
+    vy: float = 0.0
+    wz: float = 0.0
+
+
+@dataclass(frozen=True)
+class LaserScan:
+    """One planar scan in the robot frame, angles counter-clockwise from x (forward)."""
+
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+    ranges: list[float]  # inf/nan where nothing was hit
+    stamp: float = 0.0   # robot time of the scan
+    source: str = "laser"  # "laser" (Pepper's three lasers) or "depth" (virtual laser)
+
+
+@dataclass(frozen=True)
+class MoveConfig:
+    """ALMotion move config (the subset we use). Values are absolute, not fractions."""
+
+    max_vel_xy: float = 0.35     # m/s   (NAOqi default 0.35, max 0.55)
+    max_vel_theta: float = 1.0   # rad/s (NAOqi default 1.0, max 2.0)
+    max_acc_xy: float = 0.3      # m/s^2
+    max_acc_theta: float = 0.75  # rad/s^2
+
+
+@dataclass
+class BackendHealth:
+    status: str = "ok"           # "ok" | "disconnected" | "error"
+    reason: str | None = None
+    details: dict = field(default_factory=dict)
+
+
+class BackendUnavailable(RuntimeError):
+    """Raised by a backend when the robot cannot be reached (the API answers 503)."""
+
+
+class RobotBackend(abc.ABC):
+    """One robot. The sim (`robot_sim`) and a real Pepper over NAOqi implement this."""
+
+    name: str = "abstract"
+
+    # --- life cycle -------------------------------------------------------------------
+    @abc.abstractmethod
+    def start(self) -> None:
+        """Connect / start the simulation thread. Idempotent."""
+
+    @abc.abstractmethod
+    def shutdown(self) -> None:
+        """Stop the robot and release everything. Idempotent."""
+
+    @abc.abstractmethod
+    def health(self) -> BackendHealth: ...
+
+    # --- robot time -------------------------------------------------------------------
+    @abc.abstractmethod
+    def time(self) -> float:
+        """Robot time in seconds (simulated seconds on the sim; monotonic on a real robot)."""
+
+    @abc.abstractmethod
+    def sleep(self, seconds: float) -> None:
+        """Sleep for `seconds` of robot time (seconds / time_scale of wall time on the sim)."""
+
+    # --- ALMotion ---------------------------------------------------------------------
+    @abc.abstractmethod
+    def move_toward(self, vx: float, vy: float, wz: float) -> None:
+        """Velocity command as fractions in [-1, 1] of the current MoveConfig maxima
+        (ALMotion.moveToward). The backend accelerates within max_acc_*. Returns at once."""
+
+    @abc.abstractmethod
+    def move(self, vx: float, vy: float, wz: float) -> None:
+        """Velocity command in m/s and rad/s (ALMotion.move), clipped to the MoveConfig."""
+
+    @abc.abstractmethod
+    def move_to(self, x: float, y: float, theta: float) -> None:
+        """Start a relative move (ALMotion.moveTo with _async=True): straight line,
+        trapezoidal velocity profile within the MoveConfig. Returns at once; poll
+        `move_is_active()`. Final error <= 2 cm and <= 1 deg unless blocked."""
+
+    @abc.abstractmethod
+    def move_is_active(self) -> bool: ...
+
+    @abc.abstractmethod
+    def stop_move(self) -> None:
+        """Stop at once (ALMotion.stopMove/killMove): the base is stationary within
+        100 ms of robot time. Cancels a running move_to."""
+
+    @abc.abstractmethod
+    def set_move_config(self, config: MoveConfig) -> None:
+        """Speed/acceleration limits for every later motion (the state manager sets them)."""
+
+    @abc.abstractmethod
+    def get_move_config(self) -> MoveConfig: ...
+
+    @abc.abstractmethod
+    def get_robot_position(self, use_sensors: bool = True) -> Pose2D:
+        """Pose in the map frame (ALMotion.getRobotPosition): odometry, noisy if the sim's
+        odometry noise is on. Ground truth, where a backend has it: `get_true_position`."""
+
+    def get_true_position(self) -> Pose2D | None:
+        """Ground-truth pose (the sim only); None on a real robot."""
+        return None
+
+    @abc.abstractmethod
+    def get_robot_velocity(self) -> Velocity2D:
+        """Current base velocity in the robot frame (m/s, rad/s)."""
+
+    def last_stop_reason(self) -> str | None:
+        """Why the base last stopped by itself (collision protection), or None."""
+        return None
+
+    # --- head (ALMotion.setAngles / getAngles) ----------------------------------------
+    @abc.abstractmethod
+    def set_angles(self, names: list[str], angles: list[float], speed_fraction: float = 0.2) -> None:
+        """Joint targets, e.g. ["HeadPitch"], [0.1]; clipped to NAOqi's joint limits."""
+
+    @abc.abstractmethod
+    def get_angles(self, names: list[str]) -> list[float]: ...
+
+    # --- ALLeds -----------------------------------------------------------------------
+    @abc.abstractmethod
+    def fade_rgb(self, group: str, rgb: tuple[float, float, float], duration: float = 0.0) -> None:
+        """Set an LED group ("FaceLeds", "ChestLeds", "AllLeds"...) to rgb in [0, 1]."""
+
+    @abc.abstractmethod
+    def get_rgb(self, group: str = "FaceLeds") -> tuple[float, float, float]: ...
+
+    # --- ALTextToSpeech ---------------------------------------------------------------
+    @abc.abstractmethod
+    def say(self, text: str, pitch_shift: float = 1.0) -> float:
+        """Say `text` with NAOqi's pitchShift; returns the (estimated) duration in seconds.
+        Does not block for the duration."""
+
+    # --- sensors ----------------------------------------------------------------------
+    @abc.abstractmethod
+    def get_scan(self) -> LaserScan | None:
+        """The latest planar scan (robot frame), or None if the robot has no scan."""
+
+    def get_depth_scan(self) -> LaserScan | None:
+        """The paper's virtual laser (depth image -> planar scan), where available."""
+        return None
