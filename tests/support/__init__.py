@@ -1,0 +1,1 @@
+"""Test support code (live server on loopback, etc.) shared by the test modules."""
