@@ -1,0 +1,344 @@
+# The scenario dataset, in reviewable form. models/nlu/dataset.py expands it deterministically
+# (seeded) into lower-case, punctuation-free training utterances with act, slots and politeness.
+#
+# * entities: canonical slot value -> the everyday words visitors use for it.
+# * wrappers: politeness frames around a request verb phrase. {vp} is the phrase, {vping} its
+#   gerund ("would you mind taking me ..."). 1 polite, 0 neutral, -1 impolite (scenario.md).
+# * acts.<Act>.vps: request verb phrases that get every wrapper; acts.<Act>.phrases: complete
+#   sentences by politeness class ("na" = no politeness label). {room} / {direction} are slots.
+# * per act: vp_fills / phrase_fills = slot-value draws per template (default copies_per_template),
+#   wrapper_fraction = share of wrappers sampled per phrase, noisy_fraction = noisy copies per clean.
+# * noise: fillers, text-speak and typo rates applied to copies of the clean sentences.
+seed: 20181105
+copies_per_template: 3      # surface-form samples per (template, slot value)
+noisy_fraction: 0.35        # extra noisy copies (fillers / text-speak / typos), relative to clean
+
+entities:
+  room:
+    retail: [the retail department, the retail section, the retail area, retail, the shop,
+             the store, the sales area, the shopping area, the retail zone, the retail stand,
+             the shops, the retail booth, shopping, the market area, the retail exhibit]
+    education: [the education department, the education section, education, the classroom,
+                the school, the learning area, the training area, the school area,
+                the education area, the teaching area, learning, the lecture area,
+                the classroom area, the education exhibit, the e learning area]
+    tourism: [the tourism department, the tourism section, tourism, the travel area, travel,
+              the travel agency, holidays, the holiday area, the tourist area, the travel section,
+              the vacation area, trips, the travel desk, the tourism exhibit, the tourist info]
+    healthcare: [the healthcare department, the healthcare section, healthcare, health care,
+                 the medical area, the clinic, the doctor, health, the health department,
+                 the medical section, the hospital area, the health area, medicine,
+                 the medical department, the healthcare exhibit]
+  direction:
+    forward: [go ahead, go forward, move forward, go straight, move ahead, keep going,
+              go straight ahead, move on, drive forward, step forward, go on ahead,
+              roll forward, head forward, go a bit forward, move a little forward, advance]
+    backward: [go back, move back, go backwards, move backward, back up, step back,
+               reverse, drive backwards, move a bit back, go back a little, back off a bit,
+               roll back, take a step back, come back a bit]
+    left: [go left, move left, move to the left, go to the left, step to the left,
+           shift left, slide to the left, move a bit to the left, go to your left, drive left,
+           move over to the left, step left]
+    right: [go right, move right, move to the right, go to the right, step to the right,
+            shift right, slide to the right, move a bit to the right, go to your right,
+            drive right, move over to the right, step right]
+  turn:     # TurnRobot surfaces (slot name is still "direction")
+    left: [turn left, turn to the left, rotate left, turn to your left, spin left,
+           rotate to the left, face left, make a left turn, turn a bit left, turn left a bit,
+           do a left turn, swing left]
+    right: [turn right, turn to the right, rotate right, turn to your right, spin right,
+            rotate to the right, face right, make a right turn, turn a bit right,
+            turn right a bit, do a right turn, swing right]
+  other_place: [the cafeteria, the toilet, the bathroom, the restroom, the parking lot,
+                the exit, the elevator, the kitchen, the airport, the train station, my car,
+                the cinema, the gym, the bank, the pharmacy down town, the beach, paris,
+                the moon, the supermarket downtown, the staff room, the server room,
+                the basement, the roof, my hotel, the bus stop, the post office]
+
+wrappers:
+  1: ["could you please {vp}", "would you please {vp}", "could you {vp} please",
+      "would you {vp} please", "please could you {vp}", "would you mind {vping}",
+      "would you be so kind as to {vp}", "i was wondering if you could {vp}",
+      "excuse me could you {vp}", "sorry to bother you but could you {vp}",
+      "kindly {vp}", "if it is not too much trouble could you {vp}",
+      "could you possibly {vp}", "would it be possible to {vp}", "excuse me would you {vp}",
+      "i would really appreciate it if you could {vp}", "could you please {vp} thank you",
+      "if you dont mind could you {vp}", "may i ask you to {vp}", "please would you {vp}"]
+  0: ["can you {vp}", "can you {vp} please", "will you {vp}", "please {vp}", "{vp} please",
+      "i want you to {vp}", "i would like you to {vp}", "could you {vp}", "can u {vp}",
+      "are you able to {vp}", "do you think you can {vp}", "would you {vp}", "ok {vp}",
+      "hey can you {vp}", "so can you {vp}"]
+  -1: ["{vp}", "{vp} now", "just {vp} already", "come on {vp}", "{vp} hurry up",
+       "you need to {vp}", "you must {vp}", "you have to {vp}", "{vp} right now",
+       "hurry up and {vp}", "just {vp}", "{vp} immediately", "{vp} and be quick about it",
+       "{vp} already", "i said {vp}", "hey you {vp}", "come on just {vp}"]
+
+acts:
+  TakeToPlace:
+    vp_fills: 1
+    phrase_fills: 4
+    slot: room
+    vps: ["take me to {room}", "show me {room}", "bring me to {room}", "lead me to {room}",
+          "guide me to {room}", "walk me to {room}", "go to {room}", "get me to {room}",
+          "accompany me to {room}", "point me to {room}", "show me the way to {room}",
+          "take us to {room}", "show us {room}", "head to {room}", "escort me to {room}"]
+    phrases:
+      1: ["i would love to see {room} please", "excuse me where is {room} please",
+          "i would like to visit {room} if thats ok", "id love to visit {room} thank you",
+          "please may i see {room}", "may i visit {room} please",
+          "excuse me how do i get to {room} please", "sorry could you tell me where {room} is",
+          "i would be grateful if you could show me {room}", "{room} please thank you",
+          "could we go to {room} please", "could we visit {room} please",
+          "would it be okay to go to {room} next", "i would appreciate seeing {room}"]
+      0: ["i want to go to {room}", "i want to see {room}", "i would like to see {room}",
+          "id like to visit {room}", "i would like to go to {room}", "where is {room}",
+          "how do i get to {room}", "{room}", "{room} please", "lets go to {room}",
+          "i am looking for {room}", "im looking for {room}", "can we go to {room}",
+          "i need to go to {room}", "i want to visit {room}", "where can i find {room}",
+          "i am interested in {room}", "im interested in {room}", "what about {room}",
+          "{room} i guess", "maybe {room}", "{room} sounds good", "i wanna see {room}",
+          "lets see {room}", "i think {room}", "the one about {room}", "{room} next",
+          "can i see {room}", "id like to check out {room}", "which way is {room}",
+          "is there {room} here", "where do i find {room}", "i was looking for {room}",
+          "we want to see {room}", "i need {room}", "where is the way to {room}"]
+      -1: ["{room} now", "i said {room}", "{room} and hurry", "{room} come on",
+           "i demand to see {room}", "you will take me to {room}", "{room} already",
+           "get me to {room} you stupid robot", "where is {room} come on",
+           "just tell me where {room} is", "{room} quick", "{room} i said"]
+    fixed:   # [text, value, politeness]: everyday needs that name no department
+      - [i need a doctor, healthcare, 0]
+      - [i need to see a doctor, healthcare, 0]
+      - [i feel sick, healthcare, 0]
+      - [i want to buy something, retail, 0]
+      - [i want to go shopping, retail, 0]
+      - [where can i buy stuff, retail, 0]
+      - [i want to book a holiday, tourism, 0]
+      - [i want to plan a trip, tourism, 0]
+      - [i am planning a vacation, tourism, 0]
+      - [i want to learn something, education, 0]
+      - [i am here for the training, education, 0]
+      - [i am here for the course, education, 0]
+      - [could you help me find a doctor please, healthcare, 1]
+      - [could you show me where i can buy something, retail, 1]
+      - [find me a doctor now, healthcare, -1]
+
+  MoveRobot:
+    vp_fills: 8
+    phrase_fills: 8
+    slot: direction
+    entity: direction
+    vps: ["{direction}"]
+    phrases:
+      0: ["{direction}", "lets {direction}", "{direction} a little", "{direction} a bit",
+          "i think you should {direction}", "maybe {direction}"]
+    fixed:   # [text, value, politeness]
+      - [forward, forward, 0]
+      - [ahead, forward, 0]
+      - [straight, forward, 0]
+      - [a bit forward, forward, 0]
+      - [backwards, backward, 0]
+      - [back, backward, 0]
+      - [a little back, backward, 0]
+
+  TurnRobot:
+    vp_fills: 6
+    phrase_fills: 6
+    slot: direction
+    entity: turn
+    vps: ["{direction}"]
+    phrases:
+      0: ["{direction}", "{direction} a little", "now {direction}", "lets {direction}",
+          "turn", "a quarter turn"]
+    fixed:
+      - [left turn, left, 0]
+      - [right turn, right, 0]
+      - [turn around to the left, left, 0]
+      - [turn your head and body right, right, 0]
+
+  Greeting:
+    noisy_fraction: 2.0
+    phrases:
+      1: ["good morning", "good afternoon", "good evening", "hello nice to meet you",
+          "hi nice to meet you", "hello how are you", "hi how are you", "hello pepper how are you",
+          "good morning pepper", "hello there nice to meet you", "greetings",
+          "hi pepper nice to meet you", "hello how are you doing today", "pleased to meet you",
+          "good day to you"]
+      0: ["hello", "hi", "hey", "hi there", "hello there", "hey there", "hello pepper",
+          "hi pepper", "hey pepper", "hello robot", "hi robot", "howdy", "hiya", "hey hi",
+          "whats up", "hows it going", "sup", "helo", "hellooo", "hey how is it going",
+          "hi hi", "hello again", "morning", "evening", "hey whats up pepper"]
+      -1: ["yo", "hey you", "oi robot", "yo robot", "hey you there", "oi"]
+
+  Thanking:
+    noisy_fraction: 2.0
+    phrases:
+      1: ["thank you", "thank you very much", "thanks", "thanks a lot", "many thanks",
+          "thank you so much", "thx", "ty", "thanks so much", "thank u", "much appreciated",
+          "cheers", "thanks pepper", "thank you pepper", "that was great thank you",
+          "thanks for the tour", "thank you for showing me", "thanks a bunch", "great thanks",
+          "thanks that was helpful", "i appreciate it", "thank you kindly",
+          "that was very helpful thank you", "thanks for your help", "thank you for your help",
+          "nice thanks", "awesome thanks", "thanks a million", "tysm", "thnx", "thanx"]
+      0: ["ok that was useful", "that was nice", "great job", "good job", "well done",
+          "that was interesting", "cool that was cool"]
+
+  Goodbye:
+    noisy_fraction: 2.0
+    phrases:
+      1: ["have a nice day", "have a good day", "goodbye and thank you", "it was nice meeting you",
+          "bye thank you", "take care", "see you later thanks", "have a lovely day bye",
+          "nice to meet you bye", "thanks bye"]
+      0: ["bye", "bye see you", "goodbye", "see you later", "see you", "see ya", "bye bye",
+          "farewell", "catch you later", "later", "i have to go", "i have to leave now",
+          "im leaving", "i am leaving now", "good night", "cya", "bye pepper", "goodbye pepper",
+          "see you around", "i am off", "im off now", "so long", "i gotta go", "bye for now",
+          "until next time", "see you soon", "ok bye", "alright bye", "i must go now"]
+      -1: ["bye already", "im out", "later loser", "whatever bye", "i am done here bye"]
+
+  Accept:
+    noisy_fraction: 2.0
+    phrases:
+      1: ["yes please", "yes i would like to visit", "yes i would love to", "that would be great",
+          "that would be lovely thank you", "yes thank you", "sure thanks", "yes please lead the way",
+          "i would love that", "yes that would be nice", "id love to", "with pleasure",
+          "yes id like that very much", "sure that would be great thank you",
+          "yes please take me there", "oh yes please", "yes i would like that"]
+      0: ["yes", "yeah", "yep", "yup", "sure", "ok", "okay", "alright", "of course", "sounds good",
+          "why not", "lets go", "lets do it", "absolutely", "definitely", "sure thing", "ya",
+          "yes lets go", "ok lets go", "yes i want to", "i want to", "fine", "go on then",
+          "good idea", "ok sure", "yes sure", "yeah sure", "yes i do", "i do", "correct",
+          "right lets go", "yes i want to see it", "ok take me there", "yes show me",
+          "i would like to visit", "yes i would", "sounds great", "perfect", "great lets go",
+          "yeah why not", "okey", "yess", "k", "kk", "yes lets see it", "yes next one",
+          "ok the next one", "yes that one", "sure lets see it", "let us go"]
+      -1: ["yeah whatever", "fine whatever", "yes hurry up", "yes just go", "yeah yeah go",
+           "yes already", "ok fine just go", "yes obviously", "yes come on"]
+
+  Reject:
+    noisy_fraction: 2.0
+    phrases:
+      1: ["no thanks", "no thank you", "no thanks i am fine", "thats ok thank you",
+          "not right now thank you", "no thank you i am good", "i am fine thanks",
+          "im good thanks", "no but thank you", "thanks but no thanks", "maybe another time thanks",
+          "i would rather not thank you", "no thank you that is all", "not today thank you",
+          "i think i have seen enough thank you"]
+      0: ["no", "nope", "nah", "not really", "i dont want to", "i do not want to", "maybe later",
+          "not now", "no i am good", "im good", "i am good", "i'll pass", "ill pass",
+          "no i am done", "im done", "i have seen enough", "thats enough", "that is all",
+          "no more", "not interested", "i am not interested", "no i dont", "no way", "negative",
+          "no not that one", "i dont think so", "no i want to stop the tour", "not this time",
+          "no lets not", "no i dont want to see it", "skip it", "no i prefer not",
+          "i would rather not", "no i have to go", "nothing else", "thats all", "no nothing",
+          "no more places", "enough for today", "no that is enough", "nop", "noo"]
+      -1: ["no leave me alone", "no go away", "no obviously not", "no stop asking",
+           "no and stop bothering me", "nope not interested at all", "hell no",
+           "no shut up", "no never"]
+
+  AbortRobot:
+    wrapper_fraction: 0.3
+    noisy_fraction: 1.0
+    vps: ["stop", "wait", "stop moving", "hold on", "halt", "freeze", "stop here",
+          "stop right there", "wait a second", "wait a moment", "hang on", "be careful",
+          "watch out", "slow down and stop", "stop the robot", "dont move", "stay where you are",
+          "stay here", "pause", "hold it"]
+    phrases:
+      0: ["stop", "wait", "careful", "be careful", "watch out", "stop stop", "wait wait",
+          "hold on", "whoa", "woah stop", "stop please", "emergency stop", "abort",
+          "cancel", "cancel that", "stop there is someone", "stop there is an obstacle",
+          "stop you are going to hit something", "mind the people", "look out", "stopp",
+          "stahp", "wait up", "hold up", "wait for me", "not so fast", "stop going",
+          "dont go", "stop the navigation", "cancel the tour"]
+      -1: ["stop it", "stop now", "just stop", "stop already", "stop right now",
+           "i said stop", "stop you idiot", "wait damn it", "stop stop stop now",
+           "freeze now", "halt immediately", "stop that right now"]
+
+  ListPlaces:
+    wrapper_fraction: 0.4
+    noisy_fraction: 1.0
+    vps: ["tell me what you can show me", "tell me what there is to see",
+          "list the departments", "list the places", "tell me the places i can visit",
+          "show me the options", "tell me the departments", "name the departments",
+          "tell me what is here", "list what you have", "tell me which rooms there are",
+          "give me the list of departments", "show me what there is"]
+    phrases:
+      1: ["what can you show me please", "could you tell me what i can visit",
+          "may i ask what there is to see", "excuse me what places are there",
+          "would you mind telling me which departments there are",
+          "please could you tell me what i can see here"]
+      0: ["what can you show me", "what is there to see", "which departments are there",
+          "what places can i visit", "where can you take me", "what rooms are here",
+          "what do you have here", "what is in this lab", "what are the options",
+          "what departments do you have", "what can i see here", "what is there",
+          "where can i go", "what can i visit", "which places can you show me",
+          "what places are there", "what departments are here", "what do you offer",
+          "what are my choices", "what can we see", "give me a tour", "show me around",
+          "can you give me a tour", "what is available", "which rooms can i see",
+          "what areas are there", "what else is there", "what else can you show me",
+          "where else can we go", "any other places", "what is left to see",
+          "what can you do", "what do you do", "how many departments are there",
+          "what sections are there", "i dont know what is there", "options please",
+          "what are the departments", "what exhibits are there", "tell me more about this place"]
+      -1: ["just tell me what is here", "what is here come on", "list them now",
+           "tell me what you got", "what do you even have"]
+
+  OutOfScope:
+    wrapper_fraction: 0.3
+    vp_fills: 2
+    vps: ["take me to {other_place}", "show me {other_place}", "bring me to {other_place}",
+          "lead me to {other_place}", "guide me to {other_place}", "tell me a joke",
+          "make me a coffee", "clean the floor", "sing a song", "dance for me",
+          "tell me the weather", "order a pizza", "call a taxi", "play some music",
+          "open the door", "turn on the lights", "book me a flight", "carry my bag",
+          "charge my phone", "send an email", "buy me lunch", "tell me a story",
+          "cook dinner", "do my homework", "find my keys", "call my mom",
+          "fetch me a drink", "vacuum the carpet", "wash the dishes", "print this document"]
+    phrases:
+      na: ["what is the weather like", "is it going to rain today", "how hot is it outside",
+           "what time is it", "what day is it today", "how old are you", "what is your name",
+           "who made you", "are you a robot", "do you like pizza", "what is for lunch",
+           "where can i get food", "i am hungry", "i am thirsty", "where is the toilet",
+           "where is the bathroom", "where is the cafeteria", "how do i get to the airport",
+           "where is the parking lot", "where is the exit", "how do i get to the train station",
+           "is there a restaurant nearby", "what is two plus two", "who won the game yesterday",
+           "what is the capital of france", "tell me the news", "what is the meaning of life",
+           "do you love me", "are you married", "can you fly", "can you swim",
+           "how much does this cost", "what is the wifi password", "my phone is broken",
+           "i lost my wallet", "the printer is not working", "asdf qwerty", "blah blah blah",
+           "lorem ipsum dolor", "xyz abc", "hmmm", "um", "uh", "banana", "purple elephant",
+           "the cat sat on the mat", "my favourite colour is blue", "i like trains",
+           "it is raining", "the sky is blue", "where is the nearest atm",
+           "can you recommend a good restaurant", "what movies are on tonight",
+           "how far is the moon", "who is the president", "what is your favourite food",
+           "do you dream", "are you alive", "can you cook", "set an alarm for seven",
+           "remind me to call john", "what is the stock price of apple",
+           "translate hello into french", "how do you spell necessary", "roll a dice",
+           "flip a coin", "what is bitcoin", "where is the elevator", "where is the kitchen",
+           "i need a taxi", "when does the building close", "who is your boss",
+           "what is the best football team", "how tall are you", "do you have feelings",
+           "can i charge my phone here", "where can i smoke", "is there a pharmacy nearby",
+           "what is the temperature", "will it snow tomorrow", "qwertyuiop", "jfjfjf kdkd",
+           "aaaaaa", "ok google", "alexa play music", "siri what time is it",
+           "can you vacuum", "the meeting is at noon", "i had pasta for lunch",
+           "my dog is called max", "where did i park my car", "what is the population of china",
+           "how do i reset my password", "is the coffee machine working", "nothing", "test test",
+           "one two three", "la la la", "can you do a backflip", "what is love",
+           "where is professor smith office", "where is room 101", "i want a sandwich",
+           "i want to eat", "i want to sleep", "i want to go home"]
+
+noise:
+  fillers: [um, uh, like, erm, hmm, so, well, ok so, uhm, er]
+  filler_rate: 0.5          # chance a noisy copy gets a filler (start or middle)
+  textspeak:                # word -> replacements used in noisy copies
+    please: [pls, plz, pleas]
+    you: [u, ya]
+    thanks: [thx, thanx]
+    are: [r]
+    okay: [ok, k]
+    to: ["2"]
+    your: [ur]
+    the: [da, teh]
+    because: [cuz]
+    want: [wanna]
+    going: [gonna]
+  textspeak_rate: 0.5
+  typo_rate: 0.5            # chance a noisy copy gets one typo (swap / drop / double a letter)

@@ -1,0 +1,1 @@
+"""NLU models: scenario dataset, hierarchical RNN, training and evaluation."""

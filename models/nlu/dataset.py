@@ -1,0 +1,255 @@
+"""The scenario dataset: labelled utterances for NLU (act + slots) and politeness.
+
+Two sources, both reviewable YAML under data/nlu/:
+* templates.yaml -> the *train* split, expanded here deterministically (seeded RNG, fixed iteration
+  order) from politeness wrappers x request phrases x everyday slot words, plus noisy copies
+  (fillers, text-speak, typos), so the same file always yields the same examples.
+* heldout.yaml -> the *heldout* split: hand-written natural utterances, not generated from the
+  templates, never used by any training (NLU or politeness). Any generated text that collides
+  with a held-out text is dropped from train so the split stays clean.
+
+Politeness: 1 polite, 0 neutral, -1 impolite, None where it does not apply (scenario.md).
+"""
+from __future__ import annotations
+
+import hashlib
+import random
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Iterator
+
+import yaml
+
+DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "nlu"
+TEMPLATES = DATA_DIR / "templates.yaml"
+HELDOUT = DATA_DIR / "heldout.yaml"
+
+ACTS: tuple[str, ...] = ("Greeting", "Thanking", "Goodbye", "TakeToPlace", "MoveRobot", "TurnRobot",
+                         "Accept", "Reject", "AbortRobot", "ListPlaces", "OutOfScope")
+SLOT_VALUES: dict[str, tuple[str, ...]] = {
+    "room": ("retail", "education", "tourism", "healthcare"),
+    "direction": ("forward", "backward", "left", "right"),
+}
+ACT_SLOT: dict[str, str] = {"TakeToPlace": "room", "MoveRobot": "direction", "TurnRobot": "direction"}
+_VOWELS = set("aeiou")
+
+
+@dataclass(frozen=True)
+class Example:
+    """One labelled utterance. `slots` maps slot name -> canonical value (e.g. room -> retail)."""
+    text: str
+    act: str
+    slots: dict[str, str]
+    politeness: int | None  # 1 polite, 0 neutral, -1 impolite, None n/a
+
+
+@dataclass(frozen=True)
+class Grouped:
+    """An example with the template it came from, so cross-validation can hold out whole phrasings."""
+    example: Example
+    group: str
+
+
+def normalise(text: str) -> str:
+    """The text form every model sees: lower case, apostrophes dropped, other punctuation -> space."""
+    text = text.lower().replace("'", "").replace("\u2019", "")
+    text = re.sub(r"[^\w\s]|_", " ", text)
+    return " ".join(text.split())
+
+
+def gerund(vp: str) -> str:
+    """'take me to x' -> 'taking me to x' (for 'would you mind ...'); simple English spelling rules."""
+    words = vp.split()
+    if words[0] == "dont":
+        return "not " + gerund(" ".join(words[1:]))
+    w = words[0]
+    special = {"be": "being", "see": "seeing", "lie": "lying"}
+    if w in special:
+        g = special[w]
+    elif w.endswith("e") and not w.endswith("ee") and len(w) > 2:
+        g = w[:-1] + "ing"
+    elif (len(w) <= 4 and len(w) >= 3 and w[-1] not in _VOWELS | set("wxy") and w[-2] in _VOWELS
+          and w[-3] not in _VOWELS and w[0] not in _VOWELS):
+        g = w + w[-1] + "ing"
+    else:
+        g = w + "ing"
+    return " ".join([g] + words[1:])
+
+
+class _Generator:
+    """Expands templates.yaml; one seeded RNG drawn in a fixed order keeps output reproducible."""
+
+    def __init__(self, spec: dict[str, Any]) -> None:
+        self.spec = spec
+        self.rng = random.Random(int(spec["seed"]))
+        self.noise = spec["noise"]
+        self.entities: dict[str, dict[str, list[str]]] = spec["entities"]
+
+    def _fill(self, template: str, slot_key: str | None, surface: str | None,
+              other: str | None = None) -> str:
+        out = template
+        if slot_key and surface is not None:
+            out = out.replace("{" + slot_key + "}", surface)
+        if other is not None:
+            out = out.replace("{other_place}", other)
+        return normalise(out)
+
+    def _templates(self, act_spec: dict[str, Any]) -> Iterator[tuple[str, str, int | None, str]]:
+        """(kind, template, politeness, group) with wrappers applied to every request phrase."""
+        frac = float(act_spec.get("wrapper_fraction", 1.0))
+        for vp in act_spec.get("vps", []):
+            for pol, wrappers in self.spec["wrappers"].items():
+                for w in wrappers:
+                    if frac < 1.0 and self.rng.random() > frac:
+                        continue
+                    yield "vp", w + "\x00" + vp, int(pol), f"vp:{vp}"
+        for pol, phrases in (act_spec.get("phrases") or {}).items():
+            for p in phrases:
+                yield "phrase", p, (None if pol == "na" else int(pol)), f"ph:{p}"
+
+    def _wrap(self, kind: str, template: str, filled_vp: str) -> str:
+        if kind != "vp":
+            return filled_vp
+        wrapper = template.split("\x00")[0]
+        return wrapper.replace("{vping}", gerund(filled_vp)).replace("{vp}", filled_vp)
+
+    def clean(self) -> Iterator[Grouped]:
+        for act in ACTS:
+            act_spec = self.spec["acts"][act]
+            slot = act_spec.get("slot")
+            entity = act_spec.get("entity", slot)
+            values = self.entities[entity] if entity else {}
+            default = int(self.spec["copies_per_template"])
+            fills = {k: int(act_spec.get(f"{k}_fills", default)) for k in ("vp", "phrase")}
+            counter = 0
+            for kind, template, pol, group in self._templates(act_spec):
+                vp = template.split("\x00")[-1]
+                has_slot = bool(slot) and "{" + slot + "}" in vp
+                has_other = "{other_place}" in vp
+                n = fills[kind] if (has_slot or has_other) else 1
+                for _ in range(n):
+                    slots: dict[str, str] = {}
+                    surface = other = None
+                    if has_slot:
+                        names = sorted(values)
+                        value = names[counter % len(names)]
+                        counter += 1
+                        surface = self.rng.choice(values[value])
+                        slots = {slot: value}
+                    if has_other:
+                        other = self.rng.choice(self.entities["other_place"])
+                    text = self._wrap(kind, template, self._fill(vp, slot, surface, other))
+                    yield Grouped(Example(normalise(text), act, slots, pol), group)
+            for text, value, pol in act_spec.get("fixed", []) or []:
+                yield Grouped(Example(normalise(str(text)), act, {slot: str(value)}, int(pol)),
+                              f"fx:{text}")
+
+    def noisy(self, ex: Example) -> Example:
+        """A copy with a filler, text-speak and/or a typo, as people type and ASR transcribes."""
+        words = ex.text.split()
+        nz = self.noise
+        if self.rng.random() < nz["textspeak_rate"]:
+            words = [self.rng.choice(nz["textspeak"][w]) if w in nz["textspeak"]
+                     and self.rng.random() < 0.6 else w for w in words]
+        if self.rng.random() < nz["typo_rate"]:
+            words = self._typo(words)
+        if self.rng.random() < nz["filler_rate"] or " ".join(words) == ex.text:
+            pos = 0 if self.rng.random() < 0.6 or len(words) < 2 else self.rng.randrange(1, len(words))
+            words = words[:pos] + self.rng.choice(nz["fillers"]).split() + words[pos:]
+        return Example(" ".join(words), ex.act, dict(ex.slots), ex.politeness)
+
+    def _typo(self, words: list[str]) -> list[str]:
+        idx = [i for i, w in enumerate(words) if len(w) >= 4]
+        if not idx:
+            return words
+        i = self.rng.choice(idx)
+        w = words[i]
+        j = self.rng.randrange(1, len(w) - 1)
+        op = self.rng.choice(("swap", "drop", "double"))
+        if op == "swap":
+            w = w[:j] + w[j + 1] + w[j] + w[j + 2:]
+        elif op == "drop":
+            w = w[:j] + w[j + 1:]
+        else:
+            w = w[:j] + w[j] + w[j:]
+        return words[:i] + [w] + words[i + 1:]
+
+    def generate(self) -> list[Grouped]:
+        clean = list(self.clean())
+        frac = float(self.spec["noisy_fraction"])
+        out: list[Grouped] = []
+        for g in clean:
+            out.append(g)
+            act_frac = float(self.spec["acts"][g.example.act].get("noisy_fraction", frac))
+            n = int(act_frac) + (1 if self.rng.random() < act_frac - int(act_frac) else 0)
+            out.extend(Grouped(self.noisy(g.example), g.group) for _ in range(n))
+        return out
+
+
+def _load_yaml(path: Path) -> Any:
+    with path.open(encoding="utf-8") as fh:
+        return yaml.safe_load(fh)
+
+
+@lru_cache(maxsize=1)
+def _heldout() -> tuple[Example, ...]:
+    rows = _load_yaml(HELDOUT)["examples"]
+    out = []
+    for text, act, slots, pol in rows:
+        if not isinstance(text, str):  # YAML reads bare no/yes/on as booleans: quote them
+            raise ValueError(f"heldout.yaml: text {text!r} is not a string; quote it")
+        if act not in ACTS:
+            raise ValueError(f"heldout.yaml: unknown act {act!r} in {text!r}")
+        out.append(Example(normalise(str(text)), act, dict(slots or {}),
+                           None if pol is None else int(pol)))
+    return tuple(out)
+
+
+@lru_cache(maxsize=1)
+def _train_grouped() -> tuple[Grouped, ...]:
+    held = {e.text for e in _heldout()}
+    seen: set[str] = set()
+    out = []
+    for g in _Generator(_load_yaml(TEMPLATES)).generate():
+        t = g.example.text
+        if not t or t in seen or t in held:
+            continue  # first label wins for a duplicate text; held-out texts never enter train
+        seen.add(t)
+        out.append(g)
+    return tuple(out)
+
+
+def load_grouped(split: str = "train") -> list[Grouped]:
+    """Train examples with their template group (for grouped cross-validation)."""
+    if split != "train":
+        raise ValueError("only the train split has template groups")
+    return list(_train_grouped())
+
+
+def load_examples(split: str = "train") -> list[Example]:
+    """Examples of one split: "train" (generated), "heldout" (hand-written) or "all"."""
+    if split == "train":
+        return [g.example for g in _train_grouped()]
+    if split == "heldout":
+        return list(_heldout())
+    if split == "all":
+        return load_examples("train") + load_examples("heldout")
+    raise ValueError(f"unknown split {split!r}: use 'train', 'heldout' or 'all'")
+
+
+def data_hash() -> str:
+    """SHA-256 of the dataset sources, recorded in the checkpoint manifest."""
+    h = hashlib.sha256()
+    for p in (TEMPLATES, HELDOUT):
+        h.update(p.read_bytes())
+    return h.hexdigest()
+
+
+if __name__ == "__main__":
+    from collections import Counter
+    for split in ("train", "heldout"):
+        exs = load_examples(split)
+        print(split, len(exs), dict(Counter(e.act for e in exs)),
+              dict(Counter(e.politeness for e in exs)))
