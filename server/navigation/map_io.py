@@ -65,6 +65,25 @@ class OccupancyGrid:
             dx, dy = c * dx - s * dy, s * dx + c * dy
         return ox + dx, oy + dy
 
+    def world_to_cells(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised `world_to_cell`: int arrays (rows, cols), possibly outside the grid."""
+        ox, oy, yaw = self.origin
+        dx, dy = np.asarray(xs, dtype=np.float64) - ox, np.asarray(ys, dtype=np.float64) - oy
+        if yaw:
+            c, s = math.cos(-yaw), math.sin(-yaw)
+            dx, dy = c * dx - s * dy, s * dx + c * dy
+        return np.floor(dy / self.resolution).astype(np.intp), np.floor(dx / self.resolution).astype(np.intp)
+
+    def cells_to_world(self, rows: np.ndarray, cols: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised `cell_to_world`: centres of the cells (float arrays x, y)."""
+        ox, oy, yaw = self.origin
+        dx = (np.asarray(cols, dtype=np.float64) + 0.5) * self.resolution
+        dy = (np.asarray(rows, dtype=np.float64) + 0.5) * self.resolution
+        if yaw:
+            c, s = math.cos(yaw), math.sin(yaw)
+            dx, dy = c * dx - s * dy, s * dx + c * dy
+        return ox + dx, oy + dy
+
     def in_bounds(self, row: int, col: int) -> bool:
         return 0 <= row < self.height and 0 <= col < self.width
 

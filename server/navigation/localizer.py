@@ -1,0 +1,185 @@
+"""AMCL-like particle-filter localizer, vectorised with numpy.
+
+Odometry (`get_robot_position`, which drifts when the sim's odometry noise is on) drives an
+omni-base motion model; each scan weighs the particles with the map's likelihood field (a
+Gaussian of the distance from each beam end to the nearest wall, precomputed once with a
+distance transform); low-variance resampling keeps the set healthy. The estimate is kept as a
+correction map<-odom, so `pose(odom)` is smooth at the control rate between filter updates.
+Mode "odometry" skips the filter and trusts odometry (the sim with noise off)."""
+from __future__ import annotations
+
+import math
+import threading
+
+import numpy as np
+from scipy import ndimage
+
+from server.backends.base import LaserScan, Pose2D
+from server.navigation.config import LocalizerConfig
+from server.navigation.map_io import OccupancyGrid
+
+
+def compose(a: Pose2D, b: Pose2D) -> Pose2D:
+    """a ∘ b (b expressed in a's frame)."""
+    c, s = math.cos(a.theta), math.sin(a.theta)
+    return Pose2D(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, _wrap(a.theta + b.theta))
+
+
+def inverse(a: Pose2D) -> Pose2D:
+    c, s = math.cos(a.theta), math.sin(a.theta)
+    return Pose2D(-c * a.x - s * a.y, s * a.x - c * a.y, _wrap(-a.theta))
+
+
+def _wrap(angle: float) -> float:
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+class Localizer:
+    def __init__(self, grid: OccupancyGrid, config: LocalizerConfig | None = None, seed: int | None = 0) -> None:
+        self.grid = grid
+        self.config = config or LocalizerConfig()
+        self.rng = np.random.default_rng(seed)
+        c = self.config
+        occupied = grid.occupied
+        dist = ndimage.distance_transform_edt(~occupied) * grid.resolution
+        dist = np.minimum(dist, c.likelihood_max_dist)
+        # log p(z | x) per cell, mixing a Gaussian hit model with a uniform random-reading term
+        p = c.z_hit * np.exp(-0.5 * (dist / c.sigma_hit) ** 2) + c.z_rand / 3.0
+        self._loglik = np.log(p).astype(np.float32)
+        self._log_outside = float(np.log(c.z_rand / 3.0))
+        self._free = ~occupied & ~grid.unknown
+        self._lock = threading.RLock()
+        self.particles = np.zeros((c.num_particles, 3))
+        self.weights = np.full(c.num_particles, 1.0 / c.num_particles)
+        self._correction = Pose2D()        # map <- odom
+        self._last_odom: Pose2D | None = None
+        self._last_update_t = -math.inf
+        self._updates = 0
+        self.initialized = False
+
+    # --- public -------------------------------------------------------------------------
+    def set_initial_pose(self, pose: Pose2D, odom: Pose2D, std_xy: float | None = None,
+                         std_theta: float | None = None) -> None:
+        """Spread the particles around `pose` (map frame) while odometry reads `odom`."""
+        c = self.config
+        sxy = c.init_std_xy if std_xy is None else std_xy
+        sth = c.init_std_theta if std_theta is None else std_theta
+        n = c.num_particles
+        with self._lock:
+            self.particles = np.column_stack([
+                pose.x + self.rng.normal(0, sxy, n), pose.y + self.rng.normal(0, sxy, n),
+                pose.theta + self.rng.normal(0, sth, n)])
+            self.particles[0] = (pose.x, pose.y, pose.theta)
+            self.weights = np.full(n, 1.0 / n)
+            self._correction = compose(pose, inverse(odom))
+            self._last_odom = odom
+            self._last_update_t = -math.inf
+            self.initialized = True
+
+    def pose(self, odom: Pose2D) -> Pose2D:
+        """The map-frame estimate for the current odometry reading."""
+        if self.config.mode == "odometry":
+            return odom
+        with self._lock:
+            return compose(self._correction, odom)
+
+    def spread(self) -> float:
+        """Weighted std dev of the particles' positions (m): how sure the filter is."""
+        with self._lock:
+            w = self.weights
+            mx, my = np.average(self.particles[:, 0], weights=w), np.average(self.particles[:, 1], weights=w)
+            return float(math.sqrt(np.average((self.particles[:, 0] - mx) ** 2 + (self.particles[:, 1] - my) ** 2,
+                                              weights=w)))
+
+    def update(self, odom: Pose2D, scan: LaserScan | None, now: float) -> bool:
+        """Motion update from odometry, then (when moved enough, or periodically while
+        unconverged) a measurement update and resampling; True if the filter ran."""
+        c = self.config
+        if c.mode == "odometry":
+            return False
+        if not self.initialized:
+            self.set_initial_pose(odom, odom)
+        with self._lock:
+            last = self._last_odom
+            delta = compose(inverse(last), odom) if last is not None else Pose2D()
+            moved = math.hypot(delta.x, delta.y) >= c.update_min_d or abs(delta.theta) >= c.update_min_a
+            unsure = now - self._last_update_t >= c.update_period_s and self.spread() > c.converged_std_xy
+            if not (moved or unsure) or scan is None:
+                return False
+            self._motion(delta)
+            self._last_odom = odom
+            self._measure(scan)
+            self._updates += 1
+            if self._updates % c.resample_interval == 0 and self._neff() < 0.7 * len(self.weights):
+                self._resample()
+            est = self._estimate()
+            self._correction = compose(est, inverse(odom))
+            self._last_update_t = now
+            return True
+
+    # --- filter steps ---------------------------------------------------------------------
+    def _motion(self, d: Pose2D) -> None:
+        """Omni-base odometry model (AMCL's 'omni'): noise grows with translation and rotation."""
+        c = self.config
+        n = len(self.particles)
+        trans = math.hypot(d.x, d.y)
+        sd_t = c.alpha_trans * trans + 0.002
+        sd_r = c.alpha_rot * abs(d.theta) + c.alpha_trans_rot * trans + 0.002
+        dx = d.x + self.rng.normal(0, sd_t, n)
+        dy = d.y + self.rng.normal(0, sd_t, n)
+        dth = d.theta + self.rng.normal(0, sd_r, n)
+        th = self.particles[:, 2]
+        ct, st = np.cos(th), np.sin(th)
+        self.particles[:, 0] += ct * dx - st * dy
+        self.particles[:, 1] += st * dx + ct * dy
+        self.particles[:, 2] = (th + dth + np.pi) % (2 * np.pi) - np.pi
+
+    def _measure(self, scan: LaserScan) -> None:
+        c = self.config
+        ranges = np.asarray(scan.ranges, dtype=np.float64)
+        angles = scan.angle_min + scan.angle_increment * np.arange(ranges.size)
+        ok = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges < scan.range_max)
+        idx = np.nonzero(ok)[0]
+        if idx.size == 0:
+            return
+        if idx.size > c.max_beams:
+            idx = idx[np.linspace(0, idx.size - 1, c.max_beams).astype(int)]
+        r, a = ranges[idx], angles[idx]
+        p = self.particles
+        ang = p[:, 2:3] + a[None, :]
+        ex = p[:, 0:1] + r[None, :] * np.cos(ang)
+        ey = p[:, 1:2] + r[None, :] * np.sin(ang)
+        rows, cols = self.grid.world_to_cells(ex, ey)
+        inside = (rows >= 0) & (rows < self.grid.height) & (cols >= 0) & (cols < self.grid.width)
+        ll = np.full(rows.shape, self._log_outside, dtype=np.float64)
+        ll[inside] = self._loglik[rows[inside], cols[inside]]
+        score = c.beam_temperature * ll.sum(axis=1)
+        # particles inside walls or outside the free space are implausible
+        pr, pc = self.grid.world_to_cells(p[:, 0], p[:, 1])
+        pin = (pr >= 0) & (pr < self.grid.height) & (pc >= 0) & (pc < self.grid.width)
+        free = np.zeros(len(p), dtype=bool)
+        free[pin] = self._free[pr[pin], pc[pin]]
+        score[~free] -= 50.0
+        logw = np.log(np.maximum(self.weights, 1e-300)) + score
+        logw -= logw.max()
+        w = np.exp(logw)
+        self.weights = w / w.sum()
+
+    def _neff(self) -> float:
+        return float(1.0 / np.sum(self.weights ** 2))
+
+    def _resample(self) -> None:
+        """Low-variance (systematic) resampling."""
+        n = len(self.weights)
+        positions = (self.rng.random() + np.arange(n)) / n
+        idx = np.searchsorted(np.cumsum(self.weights), positions)
+        self.particles = self.particles[np.minimum(idx, n - 1)].copy()
+        self.weights = np.full(n, 1.0 / n)
+
+    def _estimate(self) -> Pose2D:
+        w = self.weights
+        x = float(np.average(self.particles[:, 0], weights=w))
+        y = float(np.average(self.particles[:, 1], weights=w))
+        th = float(math.atan2(np.average(np.sin(self.particles[:, 2]), weights=w),
+                              np.average(np.cos(self.particles[:, 2]), weights=w)))
+        return Pose2D(x, y, th)

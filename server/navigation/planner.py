@@ -1,0 +1,251 @@
+"""Global planner: the cheapest 8-connected route on the costmap, then waypoints.
+
+The search is scikit-image's compiled Dijkstra (`MCP_Geometric`, stopped as soon as the goal
+is settled); each step costs length × the mean of the two cells' traversal costs, where a
+cell's traversal cost grows with its inflation cost, so routes keep clear of walls and run
+through the middle of doorways. `astar_python` is the same search in plain Python (heapq),
+kept as the benchmark baseline and as the optimality reference in tests. Maps larger than
+`max_cells` are planned on a max-pooled (conservative) copy, with a fall-back to full
+resolution if the coarse copy has no route."""
+from __future__ import annotations
+
+import heapq
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from skimage.graph import MCP_Geometric
+
+from server.navigation.config import PlannerConfig
+from server.navigation.costmap import INSCRIBED, LETHAL, Costmap
+
+
+class NoPath(Exception):
+    """No route to the goal; `.reason` is a sentence a person understands."""
+
+    def __init__(self, reason: str) -> None:
+        super().__init__(reason)
+        self.reason = reason
+
+
+@dataclass
+class Plan:
+    path: list[tuple[float, float]]          # smoothed waypoints, start first, goal last
+    length_m: float
+    planning_ms: float
+    cost: float = 0.0                        # accumulated traversal cost of the grid route
+    cells: int = 0                           # grid cells on the raw route
+    coarsening: int = 1
+    extra: dict = field(default_factory=dict)
+
+
+def traversal_costs(cost: np.ndarray, config: PlannerConfig) -> np.ndarray:
+    """Per-cell cost per metre; inf where the robot's centre may not go (>= inscribed)."""
+    out = config.neutral_cost + config.cost_factor * (cost.astype(np.float64) / 252.0)
+    out[cost >= INSCRIBED] = np.inf
+    return out
+
+
+def coarsen(cost: np.ndarray, factor: int) -> np.ndarray:
+    """Max-pool cost by `factor` (the pessimistic cell wins), padding with lethal."""
+    h, w = cost.shape
+    hp, wp = -(-h // factor) * factor, -(-w // factor) * factor
+    padded = np.full((hp, wp), LETHAL, dtype=cost.dtype)
+    padded[:h, :w] = cost
+    return padded.reshape(hp // factor, factor, wp // factor, factor).max(axis=(1, 3))
+
+
+class GlobalPlanner:
+    def __init__(self, config: PlannerConfig | None = None) -> None:
+        self.config = config or PlannerConfig()
+        self._cache: dict[tuple[int, int, int], np.ndarray] = {}
+
+    def _costs(self, costmap: Costmap, cost: np.ndarray, factor: int) -> np.ndarray:
+        key = (id(costmap), costmap.version, factor)
+        if key not in self._cache:
+            self._cache.clear()
+            src = cost if factor == 1 else coarsen(cost, factor)
+            self._cache[key] = traversal_costs(src, self.config)
+        return self._cache[key]
+
+    def plan(self, costmap: Costmap, start: tuple[float, float], goal: tuple[float, float]) -> Plan:
+        """Plan from start to goal (map frame, metres); raises NoPath at once when impossible."""
+        t0 = time.perf_counter()
+        cost = costmap.cost  # one consistent snapshot
+        grid = costmap.grid
+        if not all(math.isfinite(v) for v in (*goal, *start)):
+            raise NoPath("the goal has no valid coordinates" if not all(map(math.isfinite, goal))
+                         else "the robot's position is unknown (not a finite number)")
+        g_cell = grid.world_to_cell(*goal)
+        self._check_goal(costmap, cost, goal, g_cell)
+        s_cell = self._start_cell(costmap, cost, start)
+        labels = costmap.free_labels() if cost is costmap.cost else None
+        if labels is not None and labels[s_cell] != labels[g_cell]:
+            raise NoPath(f"there is no route to ({goal[0]:.2f}, {goal[1]:.2f}): the goal is in an area "
+                         "the robot cannot reach from where it is (walled off or blocked)")
+        factor = max(1, math.ceil(math.sqrt(cost.size / self.config.max_cells)))
+        cells, total = None, math.inf
+        if factor > 1:
+            cells, total = self._search(self._costs(costmap, cost, factor),
+                                        (s_cell[0] // factor, s_cell[1] // factor),
+                                        (g_cell[0] // factor, g_cell[1] // factor))
+            if cells is not None:  # back to full-resolution cell centres, exact ends
+                cells = [(r * factor + (factor - 1) / 2, c * factor + (factor - 1) / 2) for r, c in cells]
+                cells[0], cells[-1] = s_cell, g_cell
+                total *= factor
+            else:
+                factor = 1
+        if cells is None:
+            factor = 1
+            cells, total = self._search(self._costs(costmap, cost, 1), s_cell, g_cell)
+        if cells is None:
+            raise NoPath(f"there is no route to ({goal[0]:.2f}, {goal[1]:.2f}): every way there is "
+                         "blocked by walls or obstacles")
+        rows = np.array([c[0] for c in cells], dtype=np.float64)
+        cols = np.array([c[1] for c in cells], dtype=np.float64)
+        xs, ys = grid.cells_to_world(rows, cols)
+        raw = np.column_stack([xs, ys])
+        raw[0], raw[-1] = start, goal
+        waypoints = self.simplify(costmap, cost, raw)
+        length = float(np.hypot(*np.diff(waypoints, axis=0).T).sum()) if len(waypoints) > 1 else 0.0
+        return Plan([(float(x), float(y)) for x, y in waypoints], length,
+                    (time.perf_counter() - t0) * 1000.0, float(total), len(cells), factor)
+
+    # --- checks ---------------------------------------------------------------------------
+    @staticmethod
+    def _check_goal(costmap: Costmap, cost: np.ndarray, goal: tuple[float, float], cell: tuple[int, int]) -> None:
+        grid = costmap.grid
+        where = f"({goal[0]:.2f}, {goal[1]:.2f})"
+        if not grid.in_bounds(*cell):
+            xmin, xmax, ymin, ymax = grid.extent()
+            raise NoPath(f"the goal {where} is outside the map (x {xmin:.1f}..{xmax:.1f}, y {ymin:.1f}..{ymax:.1f})")
+        if grid.unknown[cell] and costmap.config.unknown_is_obstacle:
+            raise NoPath(f"the goal {where} is in unexplored (unknown) space on the map")
+        if costmap.static_lethal[cell]:
+            raise NoPath(f"the goal {where} is inside a wall or an obstacle on the map")
+        if cost[cell] >= LETHAL:
+            raise NoPath(f"the goal {where} is occupied by an obstacle the robot sees")
+        if cost[cell] >= INSCRIBED:
+            raise NoPath(f"the goal {where} is too close to a wall or obstacle for the robot "
+                         f"(radius {costmap.config.robot_radius:.2f} m) to stand there")
+
+    @staticmethod
+    def _start_cell(costmap: Costmap, cost: np.ndarray, start: tuple[float, float]) -> tuple[int, int]:
+        """The robot's cell, or the nearest free cell within 0.5 m when it stands (by
+        localization error or a new obstacle) inside the inscribed band."""
+        grid = costmap.grid
+        r, c = grid.world_to_cell(*start)
+        if grid.in_bounds(r, c) and cost[r, c] < INSCRIBED:
+            return r, c
+        n = int(math.ceil(0.5 / grid.resolution))
+        r0, c0 = max(r - n, 0), max(c - n, 0)
+        win = cost[r0:r + n + 1, c0:c + n + 1]
+        if win.size:
+            rr, cc = np.nonzero(win < INSCRIBED)
+            if rr.size:
+                k = int(np.argmin((rr + r0 - r) ** 2 + (cc + c0 - c) ** 2))
+                return int(rr[k] + r0), int(cc[k] + c0)
+        raise NoPath("the robot is boxed in: there is no free space around it to start from")
+
+    @staticmethod
+    def _search(costs: np.ndarray, s: tuple[int, int], g: tuple[int, int]):
+        if not (np.isfinite(costs[s]) and np.isfinite(costs[g])):
+            return None, math.inf
+        mcp = MCP_Geometric(costs, fully_connected=True)
+        cum, _ = mcp.find_costs([s], [g], find_all_ends=True)
+        if not np.isfinite(cum[g]):
+            return None, math.inf
+        return [tuple(p) for p in mcp.traceback(g)], float(cum[g])
+
+    # --- waypoints ----------------------------------------------------------------------
+    def simplify(self, costmap: Costmap, cost: np.ndarray, raw: np.ndarray) -> np.ndarray:
+        """Line-of-sight pruning (a shortcut may not be costlier than the stretch of route it
+        replaces, + a margin) followed by checked Chaikin smoothing."""
+        if len(raw) <= 2:
+            return raw
+        raw_cost = costmap.segment_costs(raw, cost).astype(int)  # per half-cell sample, roughly
+        per_point = costmap.cells_cost(*costmap.grid.world_to_cells(raw[:, 0], raw[:, 1]), cost=cost).astype(int)
+        margin = self.config.los_cost_margin
+        del raw_cost
+
+        def ok(i: int, j: int) -> bool:
+            limit = min(int(per_point[i:j + 1].max()) + margin, INSCRIBED - 1)
+            return int(costmap.segment_costs(raw[[i, j]], cost).max()) <= limit
+
+        keep = [0]
+        i, n = 0, len(raw)
+        while i < n - 1:
+            step, j = 1, i + 1  # exponential probe, then bisect to the farthest visible point
+            while i + step < n and ok(i, i + step):
+                j = i + step
+                step *= 2
+            lo, hi = j, min(i + step, n - 1)
+            while hi - lo > 1:
+                mid = (lo + hi) // 2
+                if ok(i, mid):
+                    lo = mid
+                else:
+                    hi = mid
+            if hi != lo and ok(i, hi):
+                lo = hi
+            keep.append(lo)
+            i = lo
+        pts = raw[keep]
+        limit = min(int(per_point.max()) + margin, INSCRIBED - 1)
+        for _ in range(self.config.smoothing_iterations):
+            if len(pts) < 3:
+                break
+            a, b = pts[:-1], pts[1:]
+            cut = np.empty((2 * len(a), 2))
+            cut[0::2], cut[1::2] = 0.75 * a + 0.25 * b, 0.25 * a + 0.75 * b
+            cand = np.vstack([pts[:1], cut[1:-1], pts[-1:]])
+            if int(costmap.segment_costs(cand, cost).max()) > limit:
+                break
+            pts = cand
+        return pts
+
+
+def astar_python(costs: np.ndarray, s: tuple[int, int], g: tuple[int, int]):
+    """Plain-Python 8-connected A* with MCP_Geometric's edge cost (length × mean cell cost);
+    returns (cells, total) or (None, inf). Admissible heuristic: Euclidean × min cell cost."""
+    h, w = costs.shape
+    finite = costs[np.isfinite(costs)]
+    cmin = float(finite.min()) if finite.size else 1.0
+    flat = costs.ravel().tolist()
+    gr, gc = g
+    start, goal = s[0] * w + s[1], gr * w + gc
+    if not (math.isfinite(flat[start]) and math.isfinite(flat[goal])):
+        return None, math.inf
+    moves = [(dr, dc, math.hypot(dr, dc)) for dr in (-1, 0, 1) for dc in (-1, 0, 1) if dr or dc]
+    best = {start: 0.0}
+    parent = {start: -1}
+    heap = [(cmin * math.hypot(s[0] - gr, s[1] - gc), 0.0, start)]
+    closed = set()
+    while heap:
+        _, gcost, cur = heapq.heappop(heap)
+        if cur in closed:
+            continue
+        if cur == goal:
+            cells = []
+            while cur != -1:
+                cells.append(divmod(cur, w))
+                cur = parent[cur]
+            return cells[::-1], gcost
+        closed.add(cur)
+        r, c = divmod(cur, w)
+        ccur = flat[cur]
+        for dr, dc, dist in moves:
+            nr, nc = r + dr, c + dc
+            if not (0 <= nr < h and 0 <= nc < w):
+                continue
+            nxt = nr * w + nc
+            cn = flat[nxt]
+            if cn == math.inf or nxt in closed:
+                continue
+            ng = gcost + dist * 0.5 * (ccur + cn)
+            if ng < best.get(nxt, math.inf):
+                best[nxt] = ng
+                parent[nxt] = cur
+                heapq.heappush(heap, (ng + cmin * math.hypot(nr - gr, nc - gc), ng, nxt))
+    return None, math.inf
