@@ -1,0 +1,138 @@
+"""Pepper's three base lasers (rayTestBatch) and the head depth camera as a virtual laser.
+
+Both return `Scan`s in the robot frame (x forward, y left, angles CCW from x), ranges measured
+from the robot centre. The lasers' combined scan runs from the right sector's first ray to the
+left sector's last ray at one laser's angular step; angles between sectors (where Pepper has
+no laser) are NaN, rays that hit nothing within range are inf.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+import pybullet as pb
+
+
+@dataclass(frozen=True)
+class Scan:
+    angle_min: float
+    angle_max: float
+    angle_increment: float
+    range_min: float
+    range_max: float
+    ranges: list[float]
+    stamp: float = 0.0
+    source: str = "laser"
+    hit_ids: list[int] = field(default_factory=list, compare=False)  # body hit per ray (-1: none)
+
+
+class Lasers:
+    """Three 60-degree, 15-ray sectors; a static ray pattern rotated to the base pose."""
+
+    def __init__(self, client: int, cfg: dict):
+        self.client = client
+        self.height = float(cfg["height"])
+        self.r0 = float(cfg["start_radius"])
+        self.range_max = float(cfg["range_max"])
+        n, fov = int(cfg["rays"]), float(cfg["fov"])
+        self.increment = fov / (n - 1)
+        yaws = sorted(float(y) for y in cfg["yaws"])
+        self.angle_min = yaws[0] - fov / 2
+        self.angle_max = yaws[-1] + fov / 2
+        count = int(round((self.angle_max - self.angle_min) / self.increment)) + 1
+        self.angles = self.angle_min + self.increment * np.arange(count)
+        covered = np.zeros(count, dtype=bool)
+        for yaw in yaws:
+            lo = yaw - fov / 2
+            start = int(round((lo - self.angle_min) / self.increment))
+            covered[start:start + n] = True
+        self.covered = covered
+        self.ray_angles = self.angles[covered]
+
+    def scan(self, x: float, y: float, theta: float, stamp: float) -> Scan:
+        a = self.ray_angles + theta
+        c, s = np.cos(a), np.sin(a)
+        z = np.full_like(a, self.height)
+        frm = np.stack([x + self.r0 * c, y + self.r0 * s, z], axis=1)
+        to = np.stack([x + self.range_max * c, y + self.range_max * s, z], axis=1)
+        hits = pb.rayTestBatch(frm.tolist(), to.tolist(), physicsClientId=self.client)
+        span = self.range_max - self.r0
+        ranges = np.full(len(self.angles), np.nan)
+        ids = np.full(len(self.angles), -1, dtype=np.int64)
+        measured = np.array([self.r0 + h[2] * span if h[0] >= 0 else np.inf for h in hits])
+        ranges[self.covered] = measured
+        ids[self.covered] = [h[0] for h in hits]
+        return Scan(self.angle_min, self.angle_max, self.increment, self.r0, self.range_max,
+                    ranges.tolist(), stamp, "laser", ids.tolist())
+
+
+class DepthCamera:
+    """The head's depth camera rendered by TinyRenderer, turned into a planar scan like
+    depthimage_to_laserscan: metric depth from the z-buffer, a band of `scan_height` rows
+    around the image centre, the nearest point per column, re-expressed in the robot frame."""
+
+    def __init__(self, client: int, cfg: dict):
+        self.client = client
+        self.w, self.h = int(cfg["width"]), int(cfg["height"])
+        self.near, self.far = float(cfg["near"]), float(cfg["far"])
+        self.vfov = float(cfg["vfov_deg"])
+        self.hfov = math.radians(float(cfg["hfov_deg"]))
+        self.range_min, self.range_max = float(cfg["range_min"]), float(cfg["range_max"])
+        self.band = max(1, int(cfg["scan_height"]))
+        self.proj = pb.computeProjectionMatrixFOV(self.vfov, self.w / self.h, self.near, self.far)
+        self.fx = (self.w / 2) / math.tan(self.hfov / 2)
+        self.fy = (self.h / 2) / math.tan(math.radians(self.vfov) / 2)
+        self.increment = self.hfov / (self.w - 1)
+
+    def render_depth(self, cam_pos, cam_orn) -> np.ndarray:
+        """Metric z-depth image (h, w) seen from the camera pose (x = optical axis)."""
+        rot = np.array(pb.getMatrixFromQuaternion(cam_orn)).reshape(3, 3)
+        fwd, up = rot[:, 0], rot[:, 2]
+        target = np.asarray(cam_pos) + fwd
+        view = pb.computeViewMatrix(list(cam_pos), target.tolist(), up.tolist())
+        _, _, _, depth, _ = pb.getCameraImage(self.w, self.h, view, self.proj,
+                                              renderer=pb.ER_TINY_RENDERER,
+                                              flags=pb.ER_NO_SEGMENTATION_MASK,
+                                              physicsClientId=self.client)
+        d = np.asarray(depth, dtype=np.float64).reshape(self.h, self.w)
+        return self.far * self.near / (self.far - (self.far - self.near) * d)
+
+    def scan(self, cam_pos, cam_orn, base_x: float, base_y: float, base_theta: float,
+             stamp: float) -> Scan:
+        z = self.render_depth(cam_pos, cam_orn)
+        r0 = self.h // 2 - self.band // 2
+        band = z[r0:r0 + self.band]
+        u = np.arange(self.w)
+        x_img = (u - (self.w - 1) / 2) / self.fx          # right of the optical axis, per metre of z
+        v = np.arange(r0, r0 + self.band)
+        y_img = ((v - (self.h - 1) / 2) / self.fy)[:, None]  # below the axis, per metre of z
+        valid = (band < self.far * 0.999)
+        ray_len = band * np.sqrt(1 + x_img[None, :] ** 2 + y_img ** 2)
+        band = np.where(valid & (ray_len >= self.range_min), band, np.inf)
+        col = np.argmin(band, axis=0)
+        zc = band[col, u]
+        # camera frame point (forward f, left l), then to world, then to the robot frame
+        f, left = zc, -x_img * zc
+        rot = np.array(pb.getMatrixFromQuaternion(cam_orn)).reshape(3, 3)
+        fwd = rot[:2, 0] / max(np.linalg.norm(rot[:2, 0]), 1e-9)
+        lft = np.array([-fwd[1], fwd[0]])
+        finite = np.isfinite(zc)
+        px = cam_pos[0] + fwd[0] * np.where(finite, f, 0) + lft[0] * np.where(finite, left, 0)
+        py = cam_pos[1] + fwd[1] * np.where(finite, f, 0) + lft[1] * np.where(finite, left, 0)
+        c, s = math.cos(base_theta), math.sin(base_theta)
+        dx, dy = px - base_x, py - base_y
+        rx, ry = c * dx + s * dy, -s * dx + c * dy
+        rng = np.hypot(rx, ry)
+        ang = np.arctan2(ry, rx)
+        # uniform bins centred on the camera's heading in the robot frame
+        cam_yaw = math.atan2(fwd[1], fwd[0]) - base_theta
+        cam_yaw = math.atan2(math.sin(cam_yaw), math.cos(cam_yaw))
+        amin = cam_yaw - self.hfov / 2
+        ranges = np.full(self.w, np.inf)
+        ok = finite & (rng <= self.range_max)
+        rel = np.arctan2(np.sin(ang - amin), np.cos(ang - amin))
+        idx = np.clip(np.round(rel / self.increment).astype(int), 0, self.w - 1)
+        np.minimum.at(ranges, idx[ok], rng[ok])
+        return Scan(amin, amin + self.increment * (self.w - 1), self.increment, self.range_min,
+                    self.range_max, ranges.tolist(), stamp, "depth")
