@@ -1,0 +1,35 @@
+"""Politeness state (the behaviour model) and speech with the state's voice pitch."""
+from __future__ import annotations
+
+from flask import Blueprint
+
+from server.routes import PREFIX, answer, parse_body, runtime
+from server.schemas import EmptyRequest, PolitenessRequest, SpeechRequest, SpeechResponse, StateResponse
+
+bp = Blueprint("state", __name__, url_prefix=PREFIX)
+
+
+@bp.get("/state")
+def get_state():
+    return answer(StateResponse, runtime().state.snapshot())
+
+
+@bp.post("/state/politeness")
+def add_politeness():
+    body = parse_body(PolitenessRequest)
+    return answer(StateResponse, runtime().state.add_dop(body.dop))
+
+
+@bp.post("/state/reset")
+def reset_state():
+    parse_body(EmptyRequest)
+    return answer(StateResponse, runtime().state.reset())
+
+
+@bp.post("/speech")
+def speech():
+    body = parse_body(SpeechRequest)
+    rt = runtime()
+    pitch = rt.state.voice_pitch
+    duration = rt.backend.say(body.text, pitch)
+    return answer(SpeechResponse, {"text": body.text, "voice_pitch": pitch, "duration_s": float(duration)})

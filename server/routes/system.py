@@ -1,0 +1,31 @@
+"""GET /health (no token needed: monitors and LiveServer poll it) and GET /openapi.json."""
+from __future__ import annotations
+
+from flask import Blueprint, jsonify
+
+from server.config import VERSION
+from server.routes import PREFIX, answer, runtime
+from server.schemas import HealthResponse
+
+bp = Blueprint("system", __name__, url_prefix=PREFIX)
+
+
+@bp.get("/health")
+def health():
+    rt = runtime()
+    try:
+        h = rt.backend.health()
+        status, reason = h.status, h.reason
+    except Exception as exc:  # a health check must answer even when the robot is gone
+        status, reason = "error", f"health check failed: {exc}"
+    if status not in ("ok", "disconnected", "error"):
+        status, reason = "error", f"unknown backend status {status!r}"
+    return answer(HealthResponse, {
+        "status": "ok" if status == "ok" else "degraded", "backend": rt.backend.name, "version": VERSION,
+        "backend_health": {"status": status, "reason": reason}, "navigation": rt.navigator is not None})
+
+
+@bp.get("/openapi.json")
+def openapi():
+    from server.openapi import build_openapi
+    return jsonify(build_openapi(token=runtime().config.token is not None))

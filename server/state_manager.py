@@ -1,0 +1,162 @@
+"""State manager: the visitor's cumulative politeness and the robot behaviour it drives.
+
+Each utterance's DoP is discretised to -1/0/1 (thresholds from data/behaviour.yaml), added to a
+running sum that saturates at the curves' ends, and the sum is mapped through piecewise-linear
+curves (numpy.interp) to LED colour, head pitch, voice pitch and navigation speed — applied to
+the robot at once, as in Bothe et al. 2018 (Fig. 3)."""
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from server.backends.base import RobotBackend
+from server.config import ConfigError
+
+HEAD_PITCH_LIMITS = (-0.706858, 0.637045)  # Pepper HeadPitch (rad)
+SPEED_LIMITS = (0.1, 0.55)                 # navigation MaxVelXY (m/s)
+VOICE_LIMITS = (0.5, 4.0)                  # ALTextToSpeech pitchShift
+LABELS = {1: "polite", 0: "neutral", -1: "impolite"}
+
+
+@dataclass(frozen=True)
+class Curve:
+    x: np.ndarray
+    ys: dict[str, np.ndarray]
+
+    def __call__(self, s: float, key: str = "y") -> float:
+        return float(np.interp(s, self.x, self.ys[key]))
+
+
+@dataclass(frozen=True)
+class BehaviourModel:
+    polite_threshold: float
+    impolite_threshold: float
+    sum_range: tuple[float, float]
+    led_rgb: Curve
+    head_pitch: Curve
+    voice_pitch: Curve
+    max_vel_xy: Curve
+    led_groups: tuple[str, ...] = ("FaceLeds",)
+    led_fade_s: float = 0.3
+    head_speed_fraction: float = 0.15
+
+    def discretise(self, dop: float) -> int:
+        if dop >= self.polite_threshold:
+            return 1
+        if dop <= self.impolite_threshold:
+            return -1
+        return 0
+
+    def clamp(self, s: float) -> float:
+        return float(min(max(s, self.sum_range[0]), self.sum_range[1]))
+
+    def actuators(self, s: float) -> dict[str, Any]:
+        neutral = self.max_vel_xy(0.0)
+        vel = self.max_vel_xy(s)
+        return {"led_rgb": [round(self.led_rgb(s, k), 4) for k in "rgb"],
+                "head_pitch": round(self.head_pitch(s), 4),
+                "voice_pitch": round(self.voice_pitch(s), 4),
+                "speed_scale": round(vel / neutral, 4), "max_vel_xy": round(vel, 4)}
+
+
+def _curve(doc: Any, name: str, keys: tuple[str, ...], limits: tuple[float, float]) -> Curve:
+    if not isinstance(doc, dict) or "x" not in doc:
+        raise ConfigError(f"behaviour curve '{name}' needs 'x' and {', '.join(keys)}")
+    try:
+        x = np.asarray(doc["x"], dtype=float)
+        ys = {k: np.asarray(doc[k], dtype=float) for k in keys}
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"behaviour curve '{name}': missing or non-numeric values ({exc})") from None
+    if x.ndim != 1 or len(x) < 2 or np.any(np.diff(x) <= 0) or not np.all(np.isfinite(x)):
+        raise ConfigError(f"behaviour curve '{name}': x needs 2+ finite, strictly increasing values")
+    for k, y in ys.items():
+        if y.shape != x.shape or not np.all(np.isfinite(y)):
+            raise ConfigError(f"behaviour curve '{name}': {k} must have as many finite values as x")
+        if y.min() < limits[0] or y.max() > limits[1]:
+            raise ConfigError(f"behaviour curve '{name}': {k} must stay within {limits[0]} .. {limits[1]}")
+    return Curve(x=x, ys=ys)
+
+
+def load_behaviour(path: str | Path) -> BehaviourModel:
+    """Read and check data/behaviour.yaml (see its comments for the format)."""
+    try:
+        doc = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise ConfigError(f"behaviour file not found: {path}") from None
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(f"cannot read behaviour file {path}: {exc}") from None
+    try:
+        curves = doc["curves"]
+        th = doc.get("dop_thresholds", {})
+        lo, hi = (float(v) for v in doc.get("sum_range", [-5, 5]))
+        polite, impolite = float(th.get("polite", 0.33)), float(th.get("impolite", -0.33))
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ConfigError(f"behaviour file {path}: missing or bad key ({exc})") from None
+    if not (-1.0 < impolite < polite < 1.0) or not lo < 0 < hi:
+        raise ConfigError(f"behaviour file {path}: need -1 < impolite < polite < 1 and sum_range around 0")
+    model = BehaviourModel(
+        polite_threshold=polite, impolite_threshold=impolite, sum_range=(lo, hi),
+        led_rgb=_curve(curves.get("led_rgb"), "led_rgb", ("r", "g", "b"), (0.0, 1.0)),
+        head_pitch=_curve(curves.get("head_pitch"), "head_pitch", ("y",), HEAD_PITCH_LIMITS),
+        voice_pitch=_curve(curves.get("voice_pitch"), "voice_pitch", ("y",), VOICE_LIMITS),
+        max_vel_xy=_curve(curves.get("max_vel_xy"), "max_vel_xy", ("y",), SPEED_LIMITS),
+        led_groups=tuple(str(g) for g in doc.get("led_groups", ["FaceLeds"])),
+        led_fade_s=float(doc.get("led_fade_s", 0.3)),
+        head_speed_fraction=float(doc.get("head_speed_fraction", 0.15)))
+    if not 0.0 < model.head_speed_fraction <= 1.0 or model.led_fade_s < 0:
+        raise ConfigError(f"behaviour file {path}: head_speed_fraction in (0, 1], led_fade_s >= 0")
+    return model
+
+
+@dataclass
+class StateManager:
+    """Thread-safe holder of the politeness state; pushes actuator values to the backend."""
+
+    backend: RobotBackend
+    model: BehaviourModel
+    dop_sum: float = 0.0
+    last_dop: int | None = None
+    turns: int = 0
+    _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+
+    def snapshot(self) -> dict[str, Any]:
+        with self._lock:
+            s = self.dop_sum
+            label = LABELS[int(np.sign(s))] if abs(s) >= 0.5 else "neutral"
+            return {"dop_sum": s, "last_dop": self.last_dop, "turns": self.turns,
+                    "politeness": label, "actuators": self.model.actuators(s)}
+
+    @property
+    def voice_pitch(self) -> float:
+        with self._lock:
+            return self.model.voice_pitch(self.dop_sum)
+
+    def add_dop(self, dop: float) -> dict[str, Any]:
+        """One utterance's DoP (-1..1): discretise, accumulate (saturating), apply."""
+        with self._lock:
+            level = self.model.discretise(dop)
+            self.dop_sum = self.model.clamp(self.dop_sum + level)
+            self.last_dop, self.turns = level, self.turns + 1
+        self.apply()
+        return self.snapshot()
+
+    def reset(self) -> dict[str, Any]:
+        with self._lock:
+            self.dop_sum, self.last_dop, self.turns = 0.0, None, 0
+        self.apply()
+        return self.snapshot()
+
+    def apply(self) -> None:
+        """Push the current actuator values to the robot (LEDs, head, move config)."""
+        act = self.snapshot()["actuators"]
+        m = self.model
+        for group in m.led_groups:
+            self.backend.fade_rgb(group, tuple(act["led_rgb"]), m.led_fade_s)
+        self.backend.set_angles(["HeadPitch"], [act["head_pitch"]], m.head_speed_fraction)
+        config = self.backend.get_move_config()
+        self.backend.set_move_config(replace(config, max_vel_xy=act["max_vel_xy"]))
