@@ -81,6 +81,19 @@ class PathFollower:
         n = int(distance / self.spacing) + 1
         return self.path[self._idx:self._idx + n]
 
+    def blocked_ahead(self, costmap: Costmap) -> bool:
+        """An obstacle (cost >= inscribed) on the next stretch of path. A first stretch that
+        starts inside the band (the robot stands close to something and is leaving it) is
+        ignored for up to 0.4 m, else the robot could never move away from an obstacle."""
+        ahead = self.path_ahead(self.config.collision_check_distance)
+        if len(ahead) < 2:
+            return False
+        costs = costmap.cells_cost(*costmap.grid.world_to_cells(ahead[:, 0], ahead[:, 1]))
+        escape = int(np.argmax(costs < INSCRIBED)) if (costs < INSCRIBED).any() else len(costs)
+        if escape * self.spacing > 0.4:
+            return True
+        return len(ahead) - escape >= 2 and int(costmap.segment_costs(ahead[escape:]).max()) >= INSCRIBED
+
     def step(self, pose: Pose2D, costmap: Costmap, max_vel_xy: float, max_vel_theta: float,
              max_acc_xy: float) -> Command:
         c = self.config
@@ -93,9 +106,7 @@ class PathFollower:
         cmd = Command(remaining_m=remaining)
         lateral = math.hypot(self.path[i, 0] - pose.x, self.path[i, 1] - pose.y)
         cmd.off_path = lateral > c.deviation_replan_distance
-        ahead = self.path_ahead(c.collision_check_distance)
-        skip = max(1, int(0.05 / self.spacing))  # the robot's own cell may sit in a new band
-        if len(ahead) > skip and int(costmap.segment_costs(ahead[skip:]).max()) >= INSCRIBED:
+        if self.blocked_ahead(costmap):
             cmd.blocked = True
             return cmd
         final = remaining < c.approach_distance + 0.05 and d_goal < c.approach_distance

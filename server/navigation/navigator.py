@@ -1,0 +1,231 @@
+"""The navigator: one goal at a time with Nav2 NavigateToPose's life cycle.
+
+One control thread (robot time, ~15 Hz) does, each cycle: read odometry and the latest scan,
+update the localizer and the costmap's obstacle layer, then — if a goal is active — one step of
+the path follower. The step runs under the navigator's lock and `cancel_task` takes the same
+lock, so after a cancel returns no velocity command can slip out. The robot is driven only
+through `RobotBackend` (move / stop_move / get_robot_position / get_scan / get_move_config /
+time / sleep), so the same code drives the sim and a real Pepper."""
+from __future__ import annotations
+
+import logging
+import math
+import threading
+
+from server.backends.base import Pose2D, RobotBackend
+from server.goals import Goal
+from server.navigation.config import NavConfig
+from server.navigation.controller import PathFollower
+from server.navigation.costmap import Costmap
+from server.navigation.localizer import Localizer
+from server.navigation.map_io import OccupancyGrid
+from server.navigation.planner import GlobalPlanner, NoPath, Plan
+
+__all__ = ["Navigator", "NoPath", "Plan"]
+log = logging.getLogger(__name__)
+
+
+class Navigator:
+    def __init__(self, backend: RobotBackend, grid: OccupancyGrid, config: NavConfig | None = None) -> None:
+        self.backend = backend
+        self.grid = grid
+        self.config = config or NavConfig.load()
+        self._costmap = Costmap(grid, self.config.costmap)
+        self.planner = GlobalPlanner(self.config.planner)
+        self.localizer = Localizer(grid, self.config.localizer)
+        self.follower = PathFollower(self.config.controller, self.config.planner.path_spacing)
+        self._lock = threading.RLock()
+        self._plan_lock = threading.Lock()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._goal: Goal | None = None
+        self._target: Pose2D | None = None
+        self._t0 = 0.0
+        self._blocked_tries = 0
+        self._next_replan_t = 0.0
+        self._best_remaining = math.inf
+        self._best_t = 0.0
+        self._last_scan_stamp: float | None = None
+        self._last_obstacle_t = -math.inf
+        self.last_scan = None      # the obstacle-layer scan last used (for /map.png)
+        self.cycles = 0
+
+    # --- life cycle ---------------------------------------------------------------------
+    def start(self) -> None:
+        """Start the control thread; the localizer starts at the odometry pose. Idempotent."""
+        if self._thread is not None and self._thread.is_alive():
+            return
+        if not self.localizer.initialized:
+            odom = self.backend.get_robot_position()
+            self.localizer.set_initial_pose(odom, odom)
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run, name="navigator", daemon=True)
+        self._thread.start()
+
+    def shutdown(self) -> None:
+        self.cancel_task("the navigator shut down")
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5.0)
+            self._thread = None
+
+    def set_initial_pose(self, pose: Pose2D, std_xy: float | None = None, std_theta: float | None = None) -> None:
+        """Tell the localizer where the robot is (Nav2's setInitialPose / RViz's 2D pose estimate)."""
+        self.localizer.set_initial_pose(pose, self.backend.get_robot_position(), std_xy, std_theta)
+
+    # --- queries ----------------------------------------------------------------------
+    def get_pose(self) -> Pose2D:
+        return self.localizer.pose(self.backend.get_robot_position())
+
+    def costmap(self) -> Costmap:
+        return self._costmap
+
+    def current_goal(self) -> Goal | None:
+        return self._goal
+
+    def is_task_complete(self) -> bool:
+        goal = self._goal
+        return goal is None or not goal.is_active
+
+    def get_feedback(self) -> dict | None:
+        goal = self._goal
+        return goal.as_dict() if goal is not None else None
+
+    def plan(self, goal: Pose2D, start: Pose2D | None = None) -> Plan:
+        """A route from `start` (default: the localized pose) to `goal`; NoPath at once."""
+        start = start if start is not None else self.get_pose()
+        with self._plan_lock:
+            return self.planner.plan(self._costmap, (start.x, start.y), (goal.x, goal.y))
+
+    # --- goals --------------------------------------------------------------------------
+    def go_to_pose(self, pose: Pose2D, goal: Goal) -> Goal:
+        """Plan (NoPath propagates; nothing starts), preempt the active goal, run async."""
+        if not math.isfinite(pose.theta):
+            raise NoPath("the goal orientation is not a finite number")
+        plan = self.plan(pose)
+        with self._lock:
+            previous = self._goal
+            if previous is not None and previous is not goal and previous.is_active:
+                previous.finish("canceled", f"preempted by {goal.id}")
+            now = self.backend.time()
+            self._goal, self._target, self._t0 = goal, pose, now
+            self._blocked_tries, self._next_replan_t = 0, now
+            self._best_remaining, self._best_t = plan.length_m, now
+            self.follower.set_path(plan.path, pose.theta)
+            goal.update(status="active", path=[list(p) for p in plan.path], distance_remaining=plan.length_m,
+                        elapsed_s=0.0, eta_s=self._eta(plan.length_m))
+        return goal
+
+    def cancel_task(self, reason: str = "canceled by request") -> Goal | None:
+        with self._lock:
+            goal = self._goal
+            self._goal = None
+            if goal is not None and goal.is_active:
+                goal.finish("canceled", reason)
+                self.backend.stop_move()
+                return goal
+            return None
+
+    # --- the loop ---------------------------------------------------------------------
+    def _run(self) -> None:
+        period = 1.0 / self.config.controller.frequency_hz
+        next_t = self.backend.time()
+        while not self._stop.is_set():
+            try:
+                now = self.backend.time()
+                odom = self.backend.get_robot_position()
+                self._sense(now, odom)
+                with self._lock:
+                    if self._goal is not None and self._goal.is_active:
+                        self._control(self._goal, now, odom)
+                self.cycles += 1
+            except Exception as exc:  # never let the thread die with the robot moving
+                log.exception("navigation cycle failed")
+                self._abort(f"navigation failed: {exc}")
+                self._stop.wait(0.05)
+            next_t += period
+            now = self.backend.time()
+            if next_t < now:
+                next_t = now
+            self.backend.sleep(max(next_t - now, 0.002))
+
+    def _sense(self, now: float, odom: Pose2D) -> None:
+        lc, oc = self.config.localizer, self.config.costmap.obstacle_layer
+        scan = self.backend.get_scan() if lc.scan_source == "laser" else self.backend.get_depth_scan()
+        fresh = scan is not None and scan.stamp != self._last_scan_stamp
+        if lc.mode == "amcl" and fresh:
+            self.localizer.update(odom, scan, now)
+        if fresh:
+            self._last_scan_stamp = scan.stamp
+        if oc.enabled and now - self._last_obstacle_t >= oc.update_period_s:
+            obs = scan if oc.source == lc.scan_source else (
+                self.backend.get_scan() if oc.source == "laser" else self.backend.get_depth_scan())
+            if obs is not None:
+                self._costmap.update_scan(self.localizer.pose(odom), obs, now)
+                self.last_scan = obs
+                self._last_obstacle_t = now
+
+    def _control(self, goal: Goal, now: float, odom: Pose2D) -> None:
+        c = self.config.controller
+        pose = self.localizer.pose(odom)
+        mc = self.backend.get_move_config()
+        cmd = self.follower.step(pose, self._costmap, mc.max_vel_xy, mc.max_vel_theta, mc.max_acc_xy)
+        elapsed = now - self._t0
+        if cmd.done:
+            self.backend.stop_move()
+            goal.update(distance_remaining=0.0, elapsed_s=elapsed, eta_s=0.0)
+            goal.finish("succeeded")
+            self._goal = None
+            return
+        if cmd.blocked or cmd.off_path:
+            if cmd.blocked:
+                self.backend.stop_move()
+            if now >= self._next_replan_t:
+                self._replan(goal, pose, now, blocked=cmd.blocked)
+            return
+        if cmd.remaining_m < self._best_remaining - 0.1:
+            self._best_remaining, self._best_t = cmd.remaining_m, now
+            self._blocked_tries = 0
+        elif now - self._best_t > c.progress_timeout_s and cmd.remaining_m > c.approach_distance:
+            self._abort(f"the robot made no progress towards the goal for {c.progress_timeout_s:.0f} s")
+            return
+        self.backend.move(cmd.vx, cmd.vy, cmd.wz)
+        goal.update(distance_remaining=cmd.remaining_m, elapsed_s=elapsed, eta_s=self._eta(cmd.remaining_m))
+
+    def _replan(self, goal: Goal, pose: Pose2D, now: float, blocked: bool) -> None:
+        """A new route from here; after `blocked_retries` failures the goal is aborted."""
+        c = self.config.controller
+        assert self._target is not None
+        try:
+            with self._plan_lock:
+                plan = self.planner.plan(self._costmap, (pose.x, pose.y), (self._target.x, self._target.y))
+        except NoPath as exc:
+            self._blocked_tries += 1
+            self._next_replan_t = now + c.blocked_wait_s
+            if self._blocked_tries > c.blocked_retries:
+                self._abort(f"the way is blocked and no other route is free: {exc.reason}"
+                            if blocked else exc.reason)
+            return
+        self.follower.set_path(plan.path, self._target.theta)
+        if blocked:  # counted until the robot makes progress on the new route
+            self._blocked_tries += 1
+            self._next_replan_t = now + 0.5 * c.blocked_wait_s
+            if self._blocked_tries > c.blocked_retries:
+                self._abort("the way is blocked by an obstacle and the routes around it are blocked too")
+                return
+        self._best_remaining, self._best_t = plan.length_m, now
+        goal.update(path=[list(p) for p in plan.path], distance_remaining=plan.length_m,
+                    elapsed_s=now - self._t0, eta_s=self._eta(plan.length_m))
+
+    def _abort(self, reason: str) -> None:
+        with self._lock:
+            goal = self._goal
+            self._goal = None
+            self.backend.stop_move()
+            if goal is not None:
+                goal.finish("aborted", reason)
+
+    def _eta(self, remaining: float) -> float:
+        """Seconds left at ~80 % of the current speed limit (curves and the final turn)."""
+        v = max(self.backend.get_move_config().max_vel_xy * 0.8, 0.05)
+        return remaining / v
