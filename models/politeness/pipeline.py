@@ -1,0 +1,93 @@
+"""The recipe shared by train.py (the shipped model) and evaluate.py (cross-validation):
+pre-train on the corpus, fine-tune on the scenario with rehearsal, pick thresholds."""
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+
+import numpy as np
+
+from models.politeness.checkpoint import Thresholds
+from models.politeness.corpus import Request
+from models.politeness.fit import Encoded, FitConfig, predict_encoded, train
+from models.politeness.rnn import PolitenessRNN, RNNConfig, Vocab
+from models.politeness.scenario import Labelled
+
+SCENARIO_TARGET = 0.8  # class 1/-1 -> DoP +-0.8 (tanh output; corpus DoPs rarely pass 0.9)
+PRE = FitConfig(epochs=8)
+FINE = FitConfig(epochs=2, lr=1.5e-3)
+
+
+@dataclass
+class Built:
+    model: PolitenessRNN
+    pretrained: PolitenessRNN | None
+    vocab: Vocab
+
+
+def surface_variants(examples: list[Labelled], seed: int, fraction: float = 0.3) -> list[Labelled]:
+    """Typed-style copies of normalised NLU texts: a capital and end punctuation, the way chat
+    users write ("Can you show me the shop?"), so punctuation never flips a class."""
+    rng = random.Random(seed)
+    out = []
+    questions = ("could", "would", "can", "will", "where", "what", "how", "which", "is", "do", "may")
+    for ex in examples:
+        if ex.source != "nlu" or rng.random() > fraction or not ex.text:
+            continue
+        end = "?" if ex.text.split()[0] in questions else rng.choice([".", "", "!"] if ex.label < 0 else [".", ""])
+        out.append(Labelled(ex.text[0].upper() + ex.text[1:] + end, ex.label, "variant"))
+    return out
+
+
+def build(corpus: list[Request], scen: list[Labelled], seed: int = 13, use_strategies: bool = True,
+          pre: FitConfig = PRE, fine: FitConfig = FINE, progress: bool = True,
+          max_scenario: int | None = None) -> Built:
+    """Pre-train on `corpus` (if any), then fine-tune on `scen` (if any) rehearsing the corpus."""
+    rng = random.Random(seed)
+    scen = list(scen) + surface_variants(scen, seed)
+    if max_scenario and len(scen) > max_scenario:
+        scen = rng.sample(scen, max_scenario)
+    vocab = Vocab.build([r.text for r in corpus] + [e.text for e in scen])
+    cfg = RNNConfig(len(vocab), use_strategies=use_strategies)
+    corp = Encoded.of(vocab, [r.text for r in corpus], [r.dop for r in corpus])
+    pretrained = None
+    if len(corp):
+        pretrained = train(corp, cfg, FitConfig(**{**pre.__dict__, "seed": seed}), desc="pre-train (corpus)",
+                           progress=progress)
+    if not scen:
+        return Built(pretrained, pretrained, vocab)
+    sc = Encoded.of(vocab, [e.text for e in scen], [SCENARIO_TARGET * e.label for e in scen])
+    if pretrained is None:  # no corpus: the scenario alone, from scratch
+        model = train(sc, cfg, FitConfig(**{**pre.__dict__, "epochs": 6, "seed": seed}),
+                      desc="train (scenario only)", progress=progress)
+    else:
+        model = train(sc, cfg, FitConfig(**{**fine.__dict__, "seed": seed}), init=pretrained, rehearse=corp,
+                      desc="fine-tune (scenario + corpus)", progress=progress)
+    return Built(model, pretrained, vocab)
+
+
+def dops(model: PolitenessRNN, vocab: Vocab, texts: list[str]) -> np.ndarray:
+    return predict_encoded(model, Encoded.of(vocab, texts, [0.0] * len(texts)))
+
+
+def choose_thresholds(d: np.ndarray, labels: np.ndarray) -> Thresholds:
+    """The (low, high) pair with the best 3-class accuracy; ties -> the widest neutral margin
+    closest to symmetric, so the choice is stable."""
+    grid = np.round(np.arange(-0.9, 0.91, 0.05), 2)
+    best, best_key = Thresholds(), (-1.0, 0.0)
+    for lo in grid:
+        for hi in grid[grid > lo]:
+            t = Thresholds(float(lo), float(hi))
+            acc = float(np.mean([t.classify(x) == y for x, y in zip(d, labels)])) if len(d) else 0.0
+            key = (round(acc, 6), -abs(lo + hi))
+            if key > best_key:
+                best, best_key = t, key
+    return best
+
+
+def confusion(pred: list[int], gold: list[int]) -> list[list[int]]:
+    """3x3 counts, rows = gold (-1, 0, 1), columns = predicted (-1, 0, 1)."""
+    m = [[0] * 3 for _ in range(3)]
+    for p, g in zip(pred, gold):
+        m[g + 1][p + 1] += 1
+    return m

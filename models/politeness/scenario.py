@@ -1,0 +1,71 @@
+"""The guide scenario's politeness labels: the NLU dataset (models/nlu/dataset.py) plus our
+own hand-written examples (data/politeness/scenario.yaml), relabelled to scenario.md's scheme.
+
+The NLU dataset is another engineer's module: when it is absent or broken we go on with our
+own examples only (and say so), never crash."""
+from __future__ import annotations
+
+import hashlib
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2]
+OWN = ROOT / "data" / "politeness" / "scenario.yaml"
+
+
+@dataclass(frozen=True)
+class Labelled:
+    text: str
+    label: int  # 1 polite, 0 neutral, -1 impolite
+    source: str  # "nlu" | "own"
+
+
+@lru_cache(maxsize=1)
+def _spec() -> dict:
+    return yaml.safe_load(OWN.read_text(encoding="utf-8"))
+
+
+def _relabel(text: str, label: int) -> int:
+    for rule in _spec().get("relabel", []):
+        if label == 0 and re.search(rule["pattern"], text):
+            return int(rule["to"])
+    return label
+
+
+def own_examples() -> list[Labelled]:
+    return [Labelled(str(t), int(lab), "own") for lab, texts in _spec()["examples"].items() for t in texts]
+
+
+def nlu_examples(split: str) -> tuple[list[Labelled], str]:
+    """(examples with a politeness label, a note on what happened)."""
+    try:
+        from models.nlu import dataset
+        exs = dataset.load_examples(split)
+    except Exception as exc:  # noqa: BLE001 - another area's module: absent or mid-edit
+        return [], f"NLU dataset unavailable ({type(exc).__name__}: {exc})"
+    out = [Labelled(e.text, _relabel(e.text, int(e.politeness)), "nlu")
+           for e in exs if e.politeness is not None]
+    return out, f"NLU dataset {split}: {len(out)} labelled examples"
+
+
+def train_examples() -> tuple[list[Labelled], str]:
+    nlu, note = nlu_examples("train")
+    return nlu + own_examples(), note
+
+
+def heldout_examples() -> tuple[list[Labelled], str]:
+    return nlu_examples("heldout")
+
+
+def data_hash() -> str:
+    h = hashlib.sha256(OWN.read_bytes())
+    try:
+        from models.nlu import dataset
+        h.update(dataset.data_hash().encode())
+    except Exception:  # noqa: BLE001
+        h.update(b"no-nlu")
+    return h.hexdigest()

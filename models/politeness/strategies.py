@@ -1,0 +1,128 @@
+"""Politeness strategies (Danescu-Niculescu-Mizil et al., ACL 2013, Table 3) as binary features.
+
+Why: they are interpretable, need no training data, and carry most of the signal in short
+spoken requests. The 2013 strategies are kept by name; the guide-scenario cues (bare imperative,
+demands, urgency, shouting) are added because the scenario's impolite class is made of them.
+The word lists live in data/politeness/lexicon.yaml."""
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from models.politeness.text import clean, sentences, tokenize
+
+LEXICON = Path(__file__).resolve().parents[2] / "data" / "politeness" / "lexicon.yaml"
+FILLERS = {"um", "uh", "erm", "er", "ok", "okay", "so", "well", "oh", "hey", "hi", "hello", "yo",
+           "robot", "pepper", ",", "right", "alright", "now"}
+
+NAMES: tuple[str, ...] = (
+    # Danescu et al. 2013
+    "gratitude", "deference", "greeting", "has_positive", "has_negative", "apologizing",
+    "please", "please_start", "indirect_btw", "direct_question", "direct_start",
+    "counterfactual_modal", "indicative_modal", "first_person_start", "first_person_plural",
+    "first_person", "second_person", "second_person_start", "hedges", "factuality",
+    # guide scenario
+    "deferential_phrase", "wish", "bare_imperative", "demand", "urgency", "exclamation",
+    "shouting", "question_mark", "short",
+)
+
+
+@dataclass(frozen=True)
+class _Lexicon:
+    words: dict[str, frozenset[str]]
+    phrases: dict[str, tuple[tuple[str, ...], ...]]
+
+
+@lru_cache(maxsize=1)
+def _lexicon() -> _Lexicon:
+    raw = yaml.safe_load(LEXICON.read_text(encoding="utf-8"))
+    words, phrases = {}, {}
+    for key, entries in raw.items():
+        toks = [tuple(tokenize(e)) for e in entries]
+        words[key] = frozenset(t[0] for t in toks if len(t) == 1)
+        phrases[key] = tuple(t for t in toks if len(t) > 1)
+    return _Lexicon(words, phrases)
+
+
+def _has(tokens: list[str], key: str) -> bool:
+    lex = _lexicon()
+    if lex.words[key].intersection(tokens):
+        return True
+    joined = " " + " ".join(tokens) + " "
+    return any(" " + " ".join(p) + " " in joined for p in lex.phrases[key])
+
+
+def _starts(sents: list[list[str]], words: set[str] | frozenset[str]) -> bool:
+    return any(s and s[0] in words for s in sents)
+
+
+def _content_start(sent: list[str]) -> str:
+    """First token after fillers and vocatives: 'ok robot, take me...' starts with 'take'."""
+    for tok in sent:
+        if tok not in FILLERS and tok not in {".", "!", "?"}:
+            return tok
+    return ""
+
+
+def _has_bigram(tokens: list[str], first: set[str], second: set[str]) -> bool:
+    return any(a in first and b in second for a, b in zip(tokens, tokens[1:]))
+
+
+def features(text: object) -> dict[str, float]:
+    """Every strategy of NAMES as 0/1 for one utterance (any input, never raises)."""
+    raw = clean(text)
+    toks = tokenize(raw)
+    sents = sentences(raw) or [[]]
+    first = [s[0] for s in sents if s]
+    starts = {_content_start(s) for s in sents}
+    you = {"you", "u", "ya", "your", "ur"}
+    lex = _lexicon()
+    polite_opener = _has(toks, "deferential_phrase") or _has_bigram(toks, {"could", "would"}, you)
+    imperative = bool(starts & lex.words["imperative_verbs"]) and not polite_opener
+    f = {
+        "gratitude": _has(toks, "gratitude"),
+        "deference": _starts(sents, lex.words["deference"]),
+        "greeting": _has(toks[:3], "greeting"),
+        "has_positive": _has(toks, "positive"),
+        "has_negative": _has(toks, "negative"),
+        "apologizing": _has(toks, "apologizing"),
+        "please": "please" in toks or "pls" in toks or "plz" in toks or "plase" in toks,
+        "please_start": bool({"please", "pls", "plz"} & starts),
+        "indirect_btw": _has_bigram(toks, {"by"}, {"the"}) and "way" in toks,
+        "direct_question": bool({"what", "why", "who", "how", "where", "which"} & set(first)),
+        "direct_start": bool({"so", "then", "and", "but", "or"} & set(first)),
+        "counterfactual_modal": _has_bigram(toks, {"could", "would"}, you),
+        "indicative_modal": _has_bigram(toks, {"can", "will", "wanna"}, you),
+        "first_person_start": bool({"i", "my", "mine", "myself", "i'm", "i'd"} & set(first)),
+        "first_person_plural": bool({"we", "our", "us", "ourselves", "let's"} & set(toks)),
+        "first_person": bool({"i", "me", "my", "mine", "i'm", "i'd"} & set(toks[1:])),
+        "second_person": bool(you & set(toks[1:])),
+        "second_person_start": bool(you & set(first)),
+        "hedges": _has(toks, "hedges"),
+        "factuality": _has(toks, "factuality"),
+        "deferential_phrase": _has(toks, "deferential_phrase"),
+        "wish": _has(toks, "wish"),
+        "bare_imperative": imperative,
+        "demand": _has(toks, "demand"),
+        "urgency": _has(toks, "urgency"),
+        "exclamation": "!" in toks,
+        "shouting": bool(re.search(r"\b[A-Z]{3,}\b", raw)) or "!!" in raw,
+        "question_mark": "?" in toks,
+        "short": len([t for t in toks if t.isalpha()]) <= 3,
+    }
+    return {k: float(bool(f[k])) for k in NAMES}
+
+
+def vector(text: object) -> np.ndarray:
+    """features(text) as a float32 vector in NAMES order."""
+    f = features(text)
+    return np.array([f[k] for k in NAMES], dtype=np.float32)
+
+
+def matrix(texts: list[str]) -> np.ndarray:
+    return np.stack([vector(t) for t in texts]) if texts else np.zeros((0, len(NAMES)), np.float32)

@@ -1,0 +1,36 @@
+"""Text normalisation shared by the RNN, the strategies and the baselines.
+
+One tokenizer for everything so the vocabulary, the regex cues and the bag-of-words see the
+same tokens; it never fails (control characters, emoji and other scripts become `<sym>`)."""
+from __future__ import annotations
+
+import re
+import unicodedata
+
+MAX_CHARS = 2000  # longer input is cut: a spoken request is never this long
+_TOKEN = re.compile(r"<url>|[a-z]+(?:'[a-z]+)?|[0-9]+|[?!.,;:]|[^\sa-z0-9]")
+_SENT_SPLIT = re.compile(r"(?<=[.!?])\s+|\n+")
+
+
+def clean(text: object) -> str:
+    """A printable, bounded string for any input (None, bytes, huge strings...)."""
+    if text is None:
+        return ""
+    if isinstance(text, bytes):
+        text = text.decode("utf-8", errors="replace")
+    text = str(text)[:MAX_CHARS]
+    text = unicodedata.normalize("NFKC", text)
+    text = text.replace("\u2019", "'").replace("\u2018", "'")
+    return "".join(ch if ch.isprintable() or ch in "\n\t" else " " for ch in text)
+
+
+def tokenize(text: object) -> list[str]:
+    """Lower-case word tokens; punctuation kept (it carries politeness: '?' vs '!')."""
+    toks = _TOKEN.findall(clean(text).lower())
+    return [t if t.isascii() else "<sym>" for t in toks]
+
+
+def sentences(text: object) -> list[list[str]]:
+    """Tokenised sentences (for the sentence-initial strategies)."""
+    out = [tokenize(s) for s in _SENT_SPLIT.split(clean(text))]
+    return [s for s in out if s]
