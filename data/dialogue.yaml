@@ -18,6 +18,7 @@ flow:
   # GET /locations (what the server's locations file says).
   tour_order: []
   places_unknown: "our departments"   # said when the robot has not told us its places yet
+  lowercase_place_names: true   # "Retail department" is said as "the retail department"
   # The wording follows the visitor: the class of the current utterance, and for neutral
   # utterances ("yes", "ok") and robot events the trend of the visitor's previous turns.
   neutral_follows_trend: true

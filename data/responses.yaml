@@ -51,7 +51,7 @@ AskRoom:
     - "Where would you like to go? I can show you {places}."
   impolite:
     - "Which one: {places}?"
-    - "Where to? {places}."
+    - "Where to: {places}?"
 UnknownRoom:
   polite:
     - "I am sorry, I do not know a place called {unknown}. Would you like to see {places}?"
@@ -61,7 +61,7 @@ UnknownRoom:
     - "There is no {unknown} here. Which one: {places}?"
   impolite:
     - "No {unknown} here. Pick one: {places}."
-    - "Unknown place. {places}?"
+    - "Unknown place. Pick one: {places}."
 FinishedOne:
   polite:
     - "Here we are at the {name}. {description} Would you like to see the {next_name} next?"
@@ -165,10 +165,10 @@ AskDirection:
 ListPlaces:
   polite:
     - "I would be happy to show you {places}. Which one would you like to visit?"
-    - "There are {places}. Which one interests you?"
+    - "We have {places}. Which one interests you?"
   neutral:
     - "I can show you {places}. Which one would you like to see?"
-    - "There are {places}. Where would you like to go?"
+    - "We have {places}. Where would you like to go?"
   impolite:
     - "{places}. Which one?"
     - "I have {places}. Pick one."
@@ -181,7 +181,7 @@ OutOfScope:
     - "I can't help with that. I can show you {places}, or move and turn."
   impolite:
     - "Can't do that. I can take you to {places}."
-    - "Not possible. Places: {places}."
+    - "Not possible. I only guide to {places}."
 NotConnected:
   polite:
     - "I am very sorry, I am not connected to my robot body right now, so I cannot move. I can still talk with you."

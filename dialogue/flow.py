@@ -55,6 +55,7 @@ class FlowConfig:
     tour_order: list[str] = field(default_factory=list)
     places_unknown: str = "our departments"
     neutral_follows_trend: bool = True
+    lowercase_place_names: bool = True
 
     @classmethod
     def load(cls, path: Path | None = None) -> "FlowConfig":
@@ -88,9 +89,13 @@ class DialogueFlow:
         self.locations = [dict(loc) for loc in locations]
 
     def place(self, room: str) -> dict[str, Any]:
+        """The location, its name as said mid-sentence ("Retail department" -> "retail department")."""
         for loc in self.locations:
             if loc["id"] == room:
-                return loc
+                name = str(loc.get("name") or room)
+                if self.config.lowercase_place_names and name[1:2].islower():
+                    name = name[0].lower() + name[1:]
+                return {**loc, "name": name}
         return {"id": room, "name": room, "description": ""}
 
     def tour(self) -> list[str]:
@@ -102,10 +107,18 @@ class DialogueFlow:
         return next((r for r in self.tour() if r not in self.visited), None)
 
     def places_text(self) -> str:
+        """"the retail, education and tourism departments" (a shared last word is said once)."""
         names = [self.place(r)["name"] for r in self.tour()]
         if not names:
             return self.config.places_unknown
-        return names[0] if len(names) == 1 else ", ".join(names[:-1]) + " and " + names[-1]
+        if len(names) == 1:
+            return f"the {names[0]}"
+        words = [n.split() for n in names]
+        tail = words[0][-1]
+        if all(len(w) > 1 and w[-1].lower() == tail.lower() for w in words):
+            heads = [" ".join(w[:-1]) for w in words]
+            return "the " + ", ".join(heads[:-1]) + " and " + heads[-1] + f" {tail}s"
+        return ", ".join(f"the {n}" for n in names[:-1]) + f" and the {names[-1]}"
 
     def _room_in(self, nlu: dict[str, Any]) -> str | None:
         """The room slot if it is a known place; else a place named in the bare text."""

@@ -66,7 +66,7 @@ def test_reject_of_proposal_ends_the_tour(flow: DialogueFlow) -> None:
 def test_missing_room_is_asked_and_a_bare_answer_fills_it(flow: DialogueFlow) -> None:
     d = flow.on_user(nlu("TakeToPlace", "could you take me somewhere"))
     assert [a.act for a in d.acts] == ["AskRoom"] and d.command is None
-    assert "retail department" in d.acts[0].slots["places"]
+    assert "retail" in d.acts[0].slots["places"]
     # the NLU may tag a bare department name as anything; the open question decides
     d = flow.on_user(nlu("OutOfScope", "healthcare"))
     assert d.command == Command("navigate", {"location_id": "healthcare"})
@@ -127,8 +127,7 @@ def test_motion_without_direction_asks_and_the_answer_moves(flow: DialogueFlow) 
 def test_list_places_opens_a_room_question(flow: DialogueFlow) -> None:
     d = flow.on_user(nlu("ListPlaces", "what can you show me"))
     assert d.acts[0].act == "ListPlaces" and d.acts[0].expects == "room"
-    for loc in LOCATIONS:
-        assert loc["name"] in d.acts[0].slots["places"]
+    assert d.acts[0].slots["places"] == "the retail, education, tourism and healthcare departments"
     assert flow.on_user(nlu("TakeToPlace", "retail", room="retail")).command.args == {"location_id": "retail"}
 
 
@@ -158,3 +157,11 @@ def test_context_queue_is_bounded() -> None:
     for _ in range(20):
         f.on_user(nlu("Greeting"))
     assert len(f.context) == 5
+
+
+def test_places_text_without_a_shared_word() -> None:
+    f = DialogueFlow(FlowConfig())
+    f.set_locations([{"id": "a", "name": "Kitchen"}, {"id": "b", "name": "Main hall"}])
+    assert f.places_text() == "the kitchen and the main hall"
+    f.set_locations([])
+    assert f.places_text() == FlowConfig().places_unknown
