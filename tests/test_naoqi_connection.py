@@ -1,0 +1,84 @@
+"""Connection life cycle of NaoqiBackend over the real qi protocol: a dead endpoint, a peer that
+accepts TCP but never speaks qi, and the fake robot killed mid-motion and brought back."""
+from __future__ import annotations
+
+import socket
+import threading
+
+import pytest
+
+from robot_sim.fake_naoqi.process import FakeRobotProcess, free_port
+from server.backends.base import BackendUnavailable
+from server.backends.naoqi import NaoqiBackend
+from tests.test_naoqi_backend import SCALE, room_map, wait_until
+
+
+def test_dead_endpoint_is_a_clear_error_not_a_hang():
+    url = f"tcp://127.0.0.1:{free_port()}"
+    backend = NaoqiBackend(url, connect_timeout=1.0)
+    with pytest.raises(BackendUnavailable, match="cannot reach the robot at " + url):
+        backend.start()
+    health = backend.health()
+    assert health.status == "disconnected" and "refused" in health.reason
+    with pytest.raises(BackendUnavailable):
+        backend.move_toward(0.2, 0.0, 0.0)
+    backend.shutdown()
+
+
+def test_silent_peer_times_out_within_the_connect_timeout():
+    """A host that accepts TCP but never answers (wrong service on 9559, a hung robot)."""
+    listener = socket.socket()
+    listener.bind(("127.0.0.1", 0))
+    listener.listen(4)
+    held: list[socket.socket] = []
+    threading.Thread(target=lambda: held.append(listener.accept()[0]), daemon=True).start()
+    try:
+        backend = NaoqiBackend(f"tcp://127.0.0.1:{listener.getsockname()[1]}", connect_timeout=1.0)
+        with pytest.raises(BackendUnavailable, match="no answer within 1.0 s"):
+            backend.start()
+        backend.shutdown()
+    finally:
+        for s in held:
+            s.close()
+        listener.close()
+
+
+@pytest.mark.parametrize("url", ["tcp://no-such-pepper.invalid:9559", "tcp://127.0.0.1:99999"])
+def test_unusable_address_is_reported(url):
+    with pytest.raises(BackendUnavailable, match="cannot reach the robot"):
+        NaoqiBackend(url, connect_timeout=1.0).start()
+
+
+def test_missing_address_is_refused_at_construction():
+    with pytest.raises(ValueError, match="--robot-url"):
+        NaoqiBackend(None)
+
+
+def test_robot_killed_mid_motion_then_back(tmp_path):
+    proc = FakeRobotProcess(map_yaml=room_map(tmp_path), start=(-0.5, 0.0, 0.0), time_scale=SCALE)
+    with proc:
+        backend = NaoqiBackend(proc.url, start=proc.start_pose, time_scale=SCALE,
+                               connect_timeout=2.0, reconnect_backoff=(0.2, 1.0))
+        backend.start()
+        try:
+            backend.move_to(1.0, 0.0, 0.0)
+            wait_until(lambda: backend.get_robot_velocity().vx > 0.05, what="the robot to move")
+            proc.kill()  # the robot vanishes without a goodbye
+            wait_until(lambda: backend.health().status == "disconnected", what="the loss to be noticed")
+            assert proc.url in backend.health().reason
+            for call in (lambda: backend.move_toward(0.5, 0.0, 0.0), backend.stop_move,
+                         backend.get_robot_position, lambda: backend.move_to(0.1, 0.0, 0.0),
+                         lambda: backend.say("hello")):
+                with pytest.raises(BackendUnavailable, match="robot at " + proc.url):
+                    call()
+            proc.launch()  # same port, a fresh robot
+            wait_until(lambda: backend.health().status == "ok", timeout=60.0, what="the reconnection")
+            assert backend.health().details["reconnects"] == 1
+            backend.move_to(0.2, 0.0, 0.0)
+            wait_until(lambda: not backend.move_is_active(), what="a moveTo after reconnecting")
+            received = [c[1] for c in proc.inspector().calls()]
+            assert received.count("ALMotion.moveTo") == 1  # the new robot got only the new command
+            pose = backend.get_robot_position()
+            assert pose.x == pytest.approx(-0.3, abs=0.02)  # fresh robot: start pose + 0.2 m
+        finally:
+            backend.shutdown()
