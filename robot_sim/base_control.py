@@ -36,6 +36,8 @@ def _sector(bearing: float) -> str:
 
 
 class BaseControl:
+    SLIDE_AWAY = 0.003  # m/s pushed away from an obstacle while sliding along it
+
     def __init__(self, sim: "PepperSim", start, base_cfg: dict, move_cfg: dict,
                  odom_noise: dict | None, seed: int):
         self.sim = sim
@@ -137,11 +139,15 @@ class BaseControl:
                     bearing = wrap(math.atan2(by, bx) - th)
         return best, bearing, who
 
-    def _try_pose(self, pose, before: float) -> tuple[bool, float, float | None]:
+    def _try_pose(self, pose, before: float, sliding: bool) -> tuple[bool, float, float | None]:
+        """Move there if the clearance stays >= security or does not shrink. Sliding and turning
+        (no component toward the obstacle) may lose 0.1 mm of pybullet's shape-rotation jitter,
+        but never below half the security distance, so they cannot creep into the wall."""
         self.true_pose = pose
         self.sim.body.set_pose(*pose)
         d, bearing, _ = self.clearance()
-        ok = not (d < self.security and d < before - 1e-7)
+        ok = d >= self.security or d >= before - 1e-7 or (
+            sliding and d >= before - 1e-4 and d >= self.security / 2)
         return ok, d, bearing
 
     # -- per step ----------------------------------------------------------------------------
@@ -150,7 +156,9 @@ class BaseControl:
         done = False
         if self.goal is not None:
             target, done = self.goal.command(self.odom_pose, self.velocity, lim, dt)
-            if done:  # on target: the residual few mm/s stop at once, so the pose stays within tolerance
+            slow = (math.hypot(self.velocity[0], self.velocity[1]) <= lim.max_acc_xy * dt + 1e-9
+                    and abs(self.velocity[2]) <= lim.max_acc_theta * dt + 1e-9)
+            if done and slow:  # on target and slow enough to stop within one step's acceleration
                 self.goal = None
                 self.velocity = (0.0, 0.0, 0.0)
                 return
@@ -162,16 +170,17 @@ class BaseControl:
             if v == (0.0, 0.0, 0.0):
                 self.emergency = False
         else:
-            v = step_velocity(self.velocity, target, lim.max_acc_xy, lim.max_acc_theta, dt)
+            prev = self._carried(dt) if self.goal is not None else self.velocity
+            v = step_velocity(prev, target, lim.max_acc_xy, lim.max_acc_theta, dt)
         if v == (0.0, 0.0, 0.0):
             self.velocity = v
             return
         old = self.true_pose
-        before, _, _ = self.clearance()
+        before, bearing, _ = self.clearance()
         accepted = None
         # full motion, then without the part toward the obstacle, then turning only
-        for cand in self._candidates(v, old, before):
-            ok, d, bearing = self._try_pose(self._integrate(old, cand, dt), before)
+        for i, cand in enumerate(self._candidates(v, before, bearing)):
+            ok, d, _ = self._try_pose(self._integrate(old, cand, dt), before, sliding=i > 0)
             if ok:
                 accepted = (cand, d)
                 break
@@ -190,15 +199,21 @@ class BaseControl:
             self.penetrations += 1
         self._odometry(old, self.true_pose, cand, dt)
 
-    def _candidates(self, v, pose, before: float):
+    def _carried(self, dt: float) -> tuple[float, float, float]:
+        """Last step's velocity seen from this step's heading: a turning base keeps its
+        world-frame velocity (inertia), so moveTo's line stays straight while it turns."""
+        vx, vy, wz = self.velocity
+        c, s = math.cos(wz * dt), math.sin(wz * dt)
+        return c * vx + s * vy, -s * vx + c * vy, wz
+
+    def _candidates(self, v, before: float, bearing: float | None):
         yield v
-        if before < self.security + 0.05:
-            _, bearing, _ = self.clearance()
-            if bearing is not None:
-                ux, uy = math.cos(bearing), math.sin(bearing)
-                toward = v[0] * ux + v[1] * uy
-                if toward > 0:
-                    yield (v[0] - toward * ux, v[1] - toward * uy, v[2])
+        if before < self.security + 0.05 and bearing is not None:
+            ux, uy = math.cos(bearing), math.sin(bearing)
+            toward = v[0] * ux + v[1] * uy
+            if toward > 0:  # slide: drop the part toward the obstacle, plus a hair away from it
+                away = toward + self.SLIDE_AWAY
+                yield (v[0] - away * ux, v[1] - away * uy, v[2])
             yield (0.0, 0.0, v[2])
 
     @staticmethod

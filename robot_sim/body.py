@@ -37,7 +37,8 @@ class PepperBody:
     def __init__(self, client: int, x: float, y: float, theta: float, default_speed_fraction: float = 0.2):
         self.client = client
         self.id = pb.loadURDF(str(URDF), [x, y, 0.0], pb.getQuaternionFromEuler([0, 0, theta]),
-                              useFixedBase=False, physicsClientId=client)
+                              useFixedBase=False, flags=pb.URDF_USE_IMPLICIT_CYLINDER,
+                              physicsClientId=client)
         self.joints: dict[str, int] = {}
         self.links: dict[str, int] = {}
         self.limits: dict[str, tuple[float, float, float]] = {}

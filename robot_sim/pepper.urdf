@@ -11,7 +11,7 @@
   <material name="led"><color rgba="1 1 1 1"/></material>
 
   <link name="base_link">
-    <inertial><mass value="13.0"/><origin xyz="0 0 0.15"/>
+    <inertial><mass value="13.0"/><origin xyz="0 0 0"/>
       <inertia ixx="0.4" ixy="0" ixz="0" iyy="0.4" iyz="0" izz="0.4"/></inertial>
     <visual><origin xyz="0 0 0.15"/><geometry><cylinder radius="0.24" length="0.28"/></geometry>
       <material name="white"/></visual>
