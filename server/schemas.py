@@ -165,6 +165,7 @@ class RobotResponse(BaseModel):
     moving: bool
     goal_id: Optional[str] = Field(default=None, description="id of the active goal, if any")
     true_pose: Optional[PoseOut] = Field(default=None, description="sim only: ground truth")
+    odom_pose: Optional[PoseOut] = Field(default=None, description="raw odometry when `pose` is localised")
 
 
 class ScanResponse(BaseModel):

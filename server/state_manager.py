@@ -134,7 +134,7 @@ class StateManager:
     @property
     def voice_pitch(self) -> float:
         with self._lock:
-            return self.model.voice_pitch(self.dop_sum)
+            return self.model.actuators(self.dop_sum)["voice_pitch"]
 
     def add_dop(self, dop: float) -> dict[str, Any]:
         """One utterance's DoP (-1..1): discretise, accumulate (saturating), apply."""

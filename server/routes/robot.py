@@ -22,7 +22,9 @@ def _pose(p) -> dict[str, float]:
 def get_robot():
     rt = runtime()
     b = rt.backend
-    pose, vel = b.get_robot_position(), b.get_robot_velocity()
+    # the map-frame pose is the navigator's localised one (odometry corrected by the scan matcher)
+    pose = rt.navigator.get_pose() if rt.navigator is not None else b.get_robot_position()
+    vel = b.get_robot_velocity()
     yaw, pitch = b.get_angles(["HeadYaw", "HeadPitch"])
     goal = rt.motion.active_goal()
     payload = {
@@ -35,6 +37,8 @@ def get_robot():
     true_pose = b.get_true_position()
     if true_pose is not None:
         payload["true_pose"] = _pose(true_pose)
+    if rt.navigator is not None:
+        payload["odom_pose"] = _pose(b.get_robot_position())
     return answer(RobotResponse, payload)
 
 

@@ -55,7 +55,11 @@ def get_map_png():
         raise ApiError(503, "not_available", "Map rendering is not available on this server.") from None
     goal = rt.motion.active_goal()
     path = goal.as_dict()["path"] if goal is not None else []
-    png = render_map_png(grid, list(rt.locations.locations.values()), rt.backend.get_robot_position(), path)
+    nav = rt.navigator
+    pose = nav.get_pose() if nav is not None else rt.backend.get_robot_position()
+    scan = getattr(nav, "last_scan", None) if nav is not None else None
+    png = render_map_png(grid, _locations(), pose, path, scan_points=(scan, pose) if scan is not None else None,
+                         costmap=nav.costmap() if nav is not None else None)
     return Response(png, mimetype="image/png")
 
 
