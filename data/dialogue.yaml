@@ -30,6 +30,7 @@ robot:
   reconnect_initial_wall_s: 0.5 # backoff of the reconnect check while the server is away
   reconnect_max_wall_s: 8.0
   replay_politeness_on_reconnect: true   # a restarted server gets the session's DoPs again
+  reset_state_on_start: true    # a new session (visitor) starts from a neutral robot state
   log_pose_every_wall_s: 0.5    # robot poses in the interaction log while a goal runs
 
 chat:

@@ -23,6 +23,7 @@ class RobotTiming:
     log_pose_every_wall_s: float = 0.5
     http_timeout_s: float = 3.0
     replay_politeness_on_reconnect: bool = True
+    reset_state_on_start: bool = True
 
 
 class GoalFollower(threading.Thread):

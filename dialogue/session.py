@@ -88,6 +88,8 @@ class Session:
         if robot is None:
             self._offline_locations()
         elif self._connect():
+            if self.timing.reset_state_on_start:
+                self._reset_robot_state()
             self.log.write({"type": "session", "connected": True, "server": robot.base_url})
         else:
             self.log.write({"type": "session", "connected": False, "server": robot.base_url})
@@ -115,6 +117,13 @@ class Session:
             return False
         self.connected = True
         return True
+
+    def _reset_robot_state(self) -> None:
+        """A new visitor starts neutral: the cumulative DoP belongs to one interaction."""
+        try:
+            self.robot.reset_state()
+        except ApiError:
+            pass
 
     def _client(self) -> RobotClient:
         assert self.robot is not None

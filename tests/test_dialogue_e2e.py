@@ -7,7 +7,7 @@ import math
 import queue
 import time
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 import pytest
 
@@ -18,26 +18,39 @@ from tests.test_dialogue_client import start_server
 EVENT_WAIT_WALL_S = 150.0
 
 
-def models() -> tuple[Any, Any]:
-    """The real NLU and politeness features, or a skip naming what is missing."""
+def features_model() -> Any:
+    """The real politeness features, or a skip naming what is missing."""
     try:
         from dialogue.features import analyse
-        from dialogue.nlu import understand
-        understand("hello")
         analyse("hello")
     except (ImportError, FileNotFoundError, OSError) as exc:
-        pytest.skip(f"waits for the trained NLU / politeness models ({type(exc).__name__}: {exc})")
+        pytest.skip(f"waits for the trained politeness model ({type(exc).__name__}: {exc})")
+    return analyse
+
+
+def models() -> tuple[Any, Any]:
+    """The real NLU and politeness features, or a skip naming what is missing."""
+    analyse = features_model()
+    try:
+        from dialogue.nlu import understand
+        understand("hello")
+    except (ImportError, FileNotFoundError, OSError) as exc:
+        pytest.skip(f"waits for the trained NLU models ({type(exc).__name__}: {exc})")
     return understand, analyse
 
 
 class Visitor:
     """A session plus the events it emitted, so a test can wait for 'arrived'."""
 
-    def __init__(self, url: str | None, log: Path | None = None, seed: int = 0) -> None:
-        understand, analyse = models()
+    def __init__(self, url: str | None, log: Path | None = None, seed: int = 0,
+                 nlu: Callable[[str], dict] | None = None) -> None:
+        if nlu is None:
+            nlu, analyse = models()
+        else:
+            analyse = features_model()
         self.events: "queue.Queue[dict]" = queue.Queue()
         robot = RobotClient(url, timeout=10) if url else None
-        self.session = Session(robot, understand, analyse, seed=seed, log=log, on_event=self._on)
+        self.session = Session(robot, nlu, analyse, seed=seed, log=log, on_event=self._on)
         self.said: list[str] = []
 
     def _on(self, record: dict) -> None:
@@ -131,50 +144,6 @@ def test_polite_and_impatient_tours(fresh, tmp_path: Path) -> None:
     from dialogue.plots import plot, read_log
     png = plot(read_log(tmp_path / "polite.jsonl"), tmp_path / "polite.png")
     assert png.stat().st_size > 10_000
-
-
-@pytest.mark.slow
-def test_stop_mid_navigation_keeps_the_robot_still(fresh) -> None:
-    v = Visitor(fresh.url)
-    here = fresh.get("/robot").json()["pose"]
-    locs = fresh.get("/locations").json()["locations"]
-    far = max(locs, key=lambda l: math.hypot(l["x"] - here["x"], l["y"] - here["y"]))
-    v.say(f"Could you take me to the {far['id']} department please?")
-    v.wait("progress")
-    turn = v.say("stop")
-    assert turn["act"] == "AbortRobot" and turn["system_acts"] == ["Stopped"]
-    time.sleep(0.5 / fresh.time_scale)             # 0.5 s of simulated time
-    robot = fresh.get("/robot").json()
-    p1 = robot["pose"]
-    time.sleep(1.0 / fresh.time_scale)
-    p2 = fresh.get("/robot").json()["pose"]
-    assert math.hypot(p2["x"] - p1["x"], p2["y"] - p1["y"]) < 0.02
-    assert not fresh.get("/robot").json()["moving"]
-    assert fresh.get("/navigation/goals/current").status_code == 404
-    assert not near(fresh, far["id"])
-    v.session.close()
-
-
-@pytest.mark.slow
-def test_server_killed_mid_tour_and_client_recovers(fresh) -> None:
-    v = Visitor(fresh.url)
-    v.say("Could you show me the healthcare department please?")
-    v.wait("progress")
-    fresh.kill()
-    v.wait("connection_lost")
-    offline = v.say("Could you take me to the education department please?")
-    assert offline["connected"] is False and "NotConnected" in offline["system_acts"]
-    assert offline["responses"]
-    fresh.start()
-    back = v.wait("reconnected", timeout=60)
-    assert back["responses"]
-    turn = v.say("Could you take me to the education department please?")
-    assert turn["connected"] and turn["system_acts"] == ["LeadTo"]
-    assert v.wait("arrived")["location"] == "education"
-    assert near(fresh, "education")
-    # the restarted server got the visitor's politeness history back
-    assert fresh.get("/state").json()["dop_sum"] > 0
-    v.session.close()
 
 
 def test_no_robot_session() -> None:

@@ -1,0 +1,87 @@
+"""The session's robot link against the real server + sim: a tour, "stop" mid-navigation, the
+server killed mid-tour and restarted. The NLU's output is given as a table (what the NLU
+says for these utterances), so what is tested is the session, the flow, the goal follower,
+the reconnect logic and the robot; the politeness model is the real one."""
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+
+from tests.test_dialogue_e2e import Visitor, fresh, live, near  # noqa: F401  (fixtures)
+
+NLU = {
+    "could you please take me to the healthcare department": ("TakeToPlace", {"room": "healthcare"}),
+    "could you please take me to the education department": ("TakeToPlace", {"room": "education"}),
+    "could you please take me to the tourism department": ("TakeToPlace", {"room": "tourism"}),
+    "could you show me around please": ("TakeToPlace", {}),
+    "retail": ("OutOfScope", {}),
+    "yes please": ("Accept", {}),
+    "stop": ("AbortRobot", {}),
+    "could you turn left please": ("TurnRobot", {"direction": "left"}),
+}
+
+
+def table_nlu(text: str) -> dict:
+    act, slots = NLU[text.lower().strip(" ?.!")]
+    return {"text": text, "act": act, "slots": slots, "confidence": 1.0, "sources": {"table": act}}
+
+
+def test_tour_with_a_missing_room_and_a_turn(fresh) -> None:
+    v = Visitor(fresh.url, nlu=table_nlu)
+    assert v.say("Could you show me around please?")["system_acts"] == ["AskRoom"]
+    go = v.say("retail")
+    assert go["system_acts"] == ["LeadTo"] and go["state"]["dop_sum"] > 0
+    arrived = v.wait("arrived")
+    assert arrived["location"] == "retail" and arrived["system_acts"] == ["FinishedOne"]
+    assert near(fresh, "retail")
+    theta0 = fresh.get("/robot").json()["pose"]["theta"]
+    assert v.say("Could you turn left please?")["system_acts"] == ["Turning"]
+    assert v.wait("moved")["system_acts"] == ["MotionDone"]
+    theta1 = fresh.get("/robot").json()["pose"]["theta"]
+    assert math.remainder(theta1 - theta0, math.tau) == pytest.approx(math.pi / 2, abs=0.15)
+    v.session.close()
+
+
+def test_stop_mid_navigation_keeps_the_robot_still(fresh) -> None:
+    v = Visitor(fresh.url, nlu=table_nlu)
+    v.say("Could you please take me to the tourism department?")
+    v.wait("progress")
+    turn = v.say("stop")
+    assert turn["system_acts"] == ["Stopped"]
+    time.sleep(0.5 / fresh.time_scale)             # 0.5 s of simulated time
+    p1 = fresh.get("/robot").json()["pose"]
+    time.sleep(1.0 / fresh.time_scale)
+    robot = fresh.get("/robot").json()
+    p2 = robot["pose"]
+    assert math.hypot(p2["x"] - p1["x"], p2["y"] - p1["y"]) < 0.02
+    assert not robot["moving"]
+    assert fresh.get("/navigation/goals/current").status_code == 404
+    assert not near(fresh, "tourism")
+    assert v.session.wait_idle(10)
+    # the canceled goal is not news: no arrival, no "aborted" told to the visitor
+    assert {e["event"] for e in list(v.events.queue)} <= {"progress"}
+    v.session.close()
+
+
+def test_server_killed_mid_tour_and_client_recovers(fresh) -> None:
+    v = Visitor(fresh.url, nlu=table_nlu)
+    v.say("Could you please take me to the healthcare department?")
+    v.wait("progress")
+    fresh.kill()
+    lost = v.wait("connection_lost")
+    assert lost["system_acts"] == ["ConnectionLost"] and lost["responses"]
+    offline = v.say("Could you please take me to the education department?")
+    assert offline["connected"] is False and offline["system_acts"] == ["NotConnected"]
+    fresh.start()
+    back = v.wait("reconnected", timeout=60)
+    assert back["responses"]
+    turn = v.say("Could you please take me to the education department?")
+    assert turn["connected"] and turn["system_acts"] == ["LeadTo"]
+    assert v.wait("arrived")["location"] == "education"
+    assert near(fresh, "education")
+    # the restarted server got the visitor's politeness history back
+    state = fresh.get("/state").json()
+    assert state["dop_sum"] > 0 and state["turns"] >= 3
+    v.session.close()
