@@ -112,14 +112,14 @@ class DepthCamera:
         band = np.where(valid & (ray_len >= self.range_min), band, np.inf)
         col = np.argmin(band, axis=0)
         zc = band[col, u]
-        # camera frame point (forward f, left l), then to world, then to the robot frame
-        f, left = zc, -x_img * zc
-        rot = np.array(pb.getMatrixFromQuaternion(cam_orn)).reshape(3, 3)
-        fwd = rot[:2, 0] / max(np.linalg.norm(rot[:2, 0]), 1e-9)
-        lft = np.array([-fwd[1], fwd[0]])
         finite = np.isfinite(zc)
-        px = cam_pos[0] + fwd[0] * np.where(finite, f, 0) + lft[0] * np.where(finite, left, 0)
-        py = cam_pos[1] + fwd[1] * np.where(finite, f, 0) + lft[1] * np.where(finite, left, 0)
+        zc0 = np.where(finite, zc, 0.0)
+        # camera-link frame (x = optical axis, y left, z up) -> world, then onto the floor plane
+        rot = np.array(pb.getMatrixFromQuaternion(cam_orn)).reshape(3, 3)
+        local = np.stack([zc0, -x_img * zc0, -y_img[col, 0] * zc0])
+        world = np.asarray(cam_pos)[:, None] + rot @ local
+        px, py = world[0], world[1]
+        fwd = rot[:2, 0] / max(float(np.linalg.norm(rot[:2, 0])), 1e-9)
         c, s = math.cos(base_theta), math.sin(base_theta)
         dx, dy = px - base_x, py - base_y
         rx, ry = c * dx + s * dy, -s * dx + c * dy

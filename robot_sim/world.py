@@ -59,7 +59,7 @@ def _rect_boxes(rects: np.ndarray, spec: GridSpec) -> tuple[np.ndarray, np.ndarr
 class World:
     """Walls, floor and boxes in one pybullet client; the caller holds the sim lock."""
 
-    MAX_SHAPES_PER_BODY = 200
+    MAX_SHAPES_PER_BODY = 16  # pybullet keeps at most 16 shapes of a compound (MAX_COMPOUND_COLLISION_SHAPES)
 
     def __init__(self, client: int, spec: GridSpec, wall_height: float = 2.0, tile: float = 4.0):
         self.client = client
