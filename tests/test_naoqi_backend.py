@@ -172,3 +172,21 @@ def test_bad_values_are_refused_before_reaching_the_robot(robot, backend):
     with pytest.raises(ValueError):
         backend.set_angles(["HeadPitch", "HeadYaw"], [0.1])
     assert not calls_named(insp, "ALMotion.moveTo") and not calls_named(insp, "ALMotion.moveToward")
+
+
+def test_a_resting_robot_is_woken_up_on_connect(robot):
+    import qi
+
+    session = qi.Session()
+    session.connect(robot.url)
+    session.service("ALMotion").rest()  # e.g. after a reboot, or someone pressed the chest button
+    session.close()
+    backend = NaoqiBackend(robot.url, start=robot.start_pose, time_scale=SCALE)
+    backend.start()
+    try:
+        assert calls_named(robot.inspector(), "ALMotion.wakeUp")
+        backend.move_toward(0.0, 0.0, 0.3)
+        wait_until(lambda: backend.get_robot_velocity().wz > 0.1, what="the woken robot to turn")
+    finally:
+        backend.stop_move()
+        backend.shutdown()

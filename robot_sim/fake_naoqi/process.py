@@ -63,6 +63,7 @@ class FakeRobotProcess:
         if self.start_xyt is not None:
             cmd += ["--start=" + ",".join(str(v) for v in self.start_xyt)]  # "=": it may start with "-"
         env = dict(os.environ, PYTHONUNBUFFERED="1")
+        env.setdefault("QI_LOG_LEVEL", "warning")  # libqi's per-service info lines are noise here
         self.proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                      text=True, env=env)
         ready = threading.Event()

@@ -96,6 +96,8 @@ class ALMotion:
     def moveToward(self, *args: Any) -> None:
         x, y, theta, *config = _args(args, "moveToward", 3, 1)
         self._log.add("ALMotion.moveToward", args)
+        if not self._awake:  # NAOqi ignores base motion while resting
+            return
         self._apply_config(config[0] if config else None)
         self._supersede()
         self._sim.move_toward(float(x), float(y), float(theta))
@@ -104,6 +106,8 @@ class ALMotion:
     def move(self, *args: Any) -> None:
         x, y, theta, *config = _args(args, "move", 3, 1)
         self._log.add("ALMotion.move", args)
+        if not self._awake:
+            return
         self._apply_config(config[0] if config else None)
         self._supersede()
         self._sim.move(float(x), float(y), float(theta))
@@ -113,6 +117,8 @@ class ALMotion:
         """Blocks until the move ends, like NAOqi; True if the target was reached."""
         x, y, theta, *config = _args(args, "moveTo", 3, 1)
         self._log.add("ALMotion.moveTo", args)
+        if not self._awake:
+            return False
         self._apply_config(config[0] if config else None)
         with self._lock:
             self._move_seq += 1

@@ -18,10 +18,11 @@ import logging
 import math
 import threading
 import time as _time
-from typing import Any, Callable, Sequence
+from typing import Any, Callable
 
 from server.backends.base import (BackendHealth, BackendUnavailable, LaserScan, MoveConfig,
                                   Pose2D, RobotBackend, Velocity2D)
+from server.backends.naoqi_laser import LASER_KEYS, laser_values_to_scan
 
 log = logging.getLogger(__name__)
 
@@ -30,15 +31,7 @@ JOINT_LIMITS = {"HeadYaw": (-2.0857, 2.0857), "HeadPitch": (-0.7068, 0.6371)}
 # pepper's shoulder LEDs are NAOqi's "ChestLeds" group; accept the friendlier names too.
 LED_ALIASES = {"ShoulderLeds": "ChestLeds", "ShoulderLEDs": "ChestLeds"}
 PITCH_SHIFT_RANGE = (1.0, 4.0)  # ALTextToSpeech pitchShift (0 = off, otherwise 1..4)
-
-LASER_KEY = "Device/SubDeviceList/Platform/LaserSensor/{side}/Horizontal/Seg{seg:02d}/{axis}/Sensor/Value"
-LASER_SEGMENTS = 15
-# each laser's pose in the base frame (x, y, yaw), as in Pepper's URDF / naoqi_driver
-LASER_FRAMES = {"Front": (0.056, 0.0, 0.0), "Left": (-0.018, 0.090, 1.757), "Right": (-0.018, -0.090, -1.757)}
-LASER_KEYS = [LASER_KEY.format(side=side, seg=seg, axis=axis)
-              for side in LASER_FRAMES for seg in range(1, LASER_SEGMENTS + 1) for axis in ("X", "Y")]
-SCAN_INCREMENT = math.radians(4.0)   # the lasers' own segment spacing (60 deg / 15)
-SCAN_HALF_FOV = math.radians(132.0)  # Left/Right lasers reach ~ +-131 deg
+WAKE_UP_TIMEOUT = 30.0          # s: ALMotion.wakeUp stiffens the joints and stands Pepper up
 
 
 def _num(value: Any, what: str) -> float:
@@ -63,31 +56,6 @@ def _wrap(a: float) -> float:
     return math.atan2(math.sin(a), math.cos(a))
 
 
-def laser_values_to_scan(values: Sequence[float], range_min: float, range_max: float,
-                         stamp: float = 0.0) -> LaserScan:
-    """ALMemory laser segment points (X, Y in each laser's frame, `LASER_KEYS` order) -> one
-    planar scan in the base frame. Points are binned by their bearing from the base centre
-    (nearest kept); bins no segment falls into are NaN (blind zones), points beyond
-    `range_max` are +inf (nothing hit)."""
-    n = int(round(2 * SCAN_HALF_FOV / SCAN_INCREMENT)) + 1
-    ranges = [math.nan] * n
-    it = iter(float(v) for v in values)
-    for side, (ox, oy, yaw) in LASER_FRAMES.items():
-        c, s = math.cos(yaw), math.sin(yaw)
-        for _ in range(LASER_SEGMENTS):
-            lx, ly = next(it), next(it)
-            bx, by = ox + c * lx - s * ly, oy + s * lx + c * ly
-            dist, ang = math.hypot(bx, by), math.atan2(by, bx)
-            k = int(round((ang + SCAN_HALF_FOV) / SCAN_INCREMENT))
-            if not (0 <= k < n) or not math.isfinite(dist):
-                continue
-            r = math.inf if dist > range_max else max(dist, range_min)
-            if math.isnan(ranges[k]) or r < ranges[k]:
-                ranges[k] = r
-    return LaserScan(-SCAN_HALF_FOV, -SCAN_HALF_FOV + (n - 1) * SCAN_INCREMENT, SCAN_INCREMENT,
-                     range_min, range_max, ranges, stamp=stamp, source="laser")
-
-
 class NaoqiBackend(RobotBackend):
     """A Pepper over NAOqi: `NaoqiBackend("tcp://192.168.1.10:9559", start=Pose2D(...))`."""
 
@@ -97,7 +65,7 @@ class NaoqiBackend(RobotBackend):
                  connect_timeout: float = 5.0, call_timeout: float = 5.0,
                  reconnect_backoff: tuple[float, float] = (0.5, 5.0), time_scale: float = 1.0,
                  laser_range: tuple[float, float] = (0.1, 3.0), words_per_second: float = 2.5,
-                 **ignored: Any) -> None:
+                 wake_up: bool = True, **ignored: Any) -> None:
         if not robot_url:
             raise ValueError("the naoqi backend needs the robot's address: --robot-url tcp://PEPPER_IP:9559")
         if ignored:
@@ -109,6 +77,7 @@ class NaoqiBackend(RobotBackend):
         self._time_scale = float(time_scale)  # only != 1 against the fake robot run faster
         self._laser_range = (float(laser_range[0]), float(laser_range[1]))
         self._words_per_second = float(words_per_second)
+        self._wake_up = bool(wake_up)  # a resting Pepper silently ignores every motion command
         self._lock = threading.RLock()
         self._wake = threading.Condition(self._lock)
         self._session: Any = None
@@ -175,7 +144,12 @@ class NaoqiBackend(RobotBackend):
                     int(self._call_timeout * 1000))
             except RuntimeError:
                 log.warning("robot at %s has no ALMemory: no laser scan", self.robot_url)
-        except RuntimeError as exc:
+            motion = services["ALMotion"]
+            if self._wake_up and not self._remote(motion, "robotIsWakeUp", timeout=self._call_timeout):
+                log.info("waking the robot up (ALMotion.wakeUp)")
+                self._remote(motion, "wakeUp", timeout=WAKE_UP_TIMEOUT)
+            odom = self._raw_position(motion)
+        except (RuntimeError, BackendUnavailable) as exc:
             _close_quietly(session)
             reason = f"cannot reach the robot at {self.robot_url}: {_explain(exc, self._connect_timeout)}"
             with self._lock:
@@ -185,12 +159,12 @@ class NaoqiBackend(RobotBackend):
             self._session, self._services = session, services
             self._generation += 1
             generation = self._generation
-        session.disconnected.connect(lambda why: self._on_disconnected(generation, str(why)))
-        odom = self._raw_position(services["ALMotion"])
-        with self._lock:
             if self._odom_to_map is None:  # kept across reconnects: the odometry frame persists
                 self._odom_to_map = _compose(self._start_pose, _inverse(odom))
             self._status, self._reason = "ok", None
+        session.disconnected.connect(lambda why: self._on_disconnected(generation, str(why)))
+        if not session.isConnected():  # lost between connecting and subscribing
+            self._on_disconnected(generation, "disconnected while connecting")
         log.info("connected to NAOqi at %s", self.robot_url)
 
     def _on_disconnected(self, generation: int, why: str) -> None:
@@ -325,9 +299,13 @@ class NaoqiBackend(RobotBackend):
         with self._lock:
             return self._config
 
+    @staticmethod
+    def _remote(proxy: Any, method: str, *args: Any, timeout: float) -> Any:
+        """A call on a proxy not yet published in `_services` (while connecting)."""
+        return _Waitable(getattr(proxy, method)(*args, _async=True), method).value(int(timeout * 1000))
+
     def _raw_position(self, motion: Any) -> Pose2D:
-        x, y, th = _Waitable(motion.getRobotPosition(True, _async=True), "ALMotion.getRobotPosition") \
-            .value(int(self._call_timeout * 1000))
+        x, y, th = self._remote(motion, "getRobotPosition", True, timeout=self._call_timeout)
         return Pose2D(float(x), float(y), float(th))
 
     def get_robot_position(self, use_sensors: bool = True) -> Pose2D:
