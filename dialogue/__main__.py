@@ -95,6 +95,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         session = Session(robot, seed=args.seed, log=args.log, config=cfg,
                           on_event=lambda r: out.record(r, above_prompt=True))
+        session.nlu("hello")          # load the models now: a clear error before the prompt
+        session.features("hello")
     except (ImportError, FileNotFoundError, OSError) as exc:
         print(f"error: the dialogue models could not be loaded ({exc}). "
               "Run `make train` first (or check the --log path).", file=sys.stderr)
