@@ -158,6 +158,16 @@ class MotionManager:
         return dist / max(cfg.max_vel_xy, 1e-3) + abs(dth) / max(cfg.max_vel_theta, 1e-3)
 
     def _run_move_to(self, goal: Goal, start: Pose2D, end: Pose2D) -> None:
+        try:
+            self._follow_move_to(goal, end)
+        except Exception as exc:  # the robot was lost mid-move: the goal must not stay active
+            log.warning("move_to %s failed: %s", goal.id, exc)
+            goal.finish("aborted", f"the robot became unavailable: {exc}")
+        with self._lock:
+            if self._active is goal:
+                self._active = None
+
+    def _follow_move_to(self, goal: Goal, end: Pose2D) -> None:
         t0 = self.backend.time()
         while goal.is_active and not self._closed.is_set():
             self.backend.sleep(MOVE_TO_POLL_S)
@@ -177,9 +187,6 @@ class MotionManager:
         else:
             why = self.backend.last_stop_reason() or "the base stopped before the target"
             goal.finish("aborted", f"{why} ({dist:.2f} m and {math.degrees(dth):.0f} deg short of the target)")
-        with self._lock:
-            if self._active is goal:
-                self._active = None
 
     def _deadman_loop(self) -> None:
         """Stop teleop when no command came within deadman_s robot seconds. Sleeps until the

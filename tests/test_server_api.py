@@ -252,3 +252,36 @@ def test_move_toward_cancels_a_move_to_and_says_so(client):
     robot = _wait_for(client, lambda r: not r["moving"])
     assert robot["mode"] == "idle" and not robot["moving"]
     assert math.isfinite(robot["pose"]["x"])
+
+
+def test_speech_reaches_the_sim_with_the_voice_pitch(client, app):
+    client.post(f"{API}/state/politeness", json={"dop": -1})
+    said = client.post(f"{API}/speech", json={"text": "Follow me to the desk."}).get_json()
+    log = app.extensions["polinav"].backend.speech_log()
+    last = log[-1]
+    text = getattr(last, "text", None) or last["text"]
+    pitch = getattr(last, "pitch_shift", None) or getattr(last, "pitch", None)
+    assert text == "Follow me to the desk."
+    if pitch is not None:
+        assert pitch == pytest.approx(said["voice_pitch"])
+    assert said["voice_pitch"] > 1.0
+
+
+def test_a_failed_robot_is_503_and_unhealthy(tmp_path):
+    map_yaml, loc_yaml = write_test_world(tmp_path)
+    broken = create_app(ServerConfig(map_path=map_yaml, locations_path=loc_yaml, time_scale=20.0), navigation=False)
+    try:
+        c = broken.test_client()
+        broken.extensions["polinav"].backend.inject_fault("motor board not responding")
+        deadline = time.monotonic() + 10   # the fault strikes at the sim's next step
+        while (health := c.get(f"{API}/health").get_json())["status"] == "ok" and time.monotonic() < deadline:
+            time.sleep(0.01)
+        assert health["status"] == "degraded" and health["backend_health"]["status"] == "error"
+        assert "motor board" in health["backend_health"]["reason"]
+        for path, body in (("/motion/move_toward", {"vx": 0.1, "vy": 0, "wz": 0}),
+                           ("/motion/move_to", {"x": 0.5, "y": 0, "theta": 0})):
+            e = err(c.post(API + path, json=body), 503, "robot_unavailable")
+            assert "motor board" in e["message"]
+        assert c.get(f"{API}/robot").status_code in (200, 503)
+    finally:
+        shutdown_app(broken)

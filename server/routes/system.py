@@ -18,8 +18,8 @@ def health():
         status, reason = h.status, h.reason
     except Exception as exc:  # a health check must answer even when the robot is gone
         status, reason = "error", f"health check failed: {exc}"
-    if status not in ("ok", "disconnected", "error"):
-        status, reason = "error", f"unknown backend status {status!r}"
+    if status not in ("ok", "disconnected", "error"):   # e.g. the sim's "stopped"
+        status, reason = "error", f"backend status {status!r}: {reason or 'no reason given'}"
     return answer(HealthResponse, {
         "status": "ok" if status == "ok" else "degraded", "backend": rt.backend.name, "version": VERSION,
         "backend_health": {"status": status, "reason": reason}, "navigation": rt.navigator is not None})
