@@ -46,7 +46,7 @@ localizer:
   mode: amcl                  # "amcl" (particle filter on the scan) or "odometry" (trust odometry)
   scan_source: laser          # scan used for localization: "laser" or "depth"
   num_particles: 400
-  max_beams: 40
+  max_beams: 45
   sigma_hit: 0.08             # likelihood-field std dev (m)
   z_hit: 0.9
   z_rand: 0.1
@@ -55,10 +55,10 @@ localizer:
   update_min_a: 0.08          # ...or this much rotation
   update_period_s: 0.5        # ...or this long while the estimate is still spread out
   resample_interval: 2
-  alpha_trans: 0.15           # odometry noise: translation error per metre moved
-  alpha_rot: 0.1              # rotation error per radian turned
+  alpha_trans: 0.08           # odometry noise: translation error per metre moved
+  alpha_rot: 0.05             # rotation error per radian turned
   alpha_trans_rot: 0.05       # rotation error per metre moved
-  init_std_xy: 0.3
-  init_std_theta: 0.2
+  init_std_xy: 0.05          # the start pose is known; set_initial_pose(std_xy=...) for a rough guess
+  init_std_theta: 0.05
   converged_std_xy: 0.08      # spread below which the filter counts as converged
   beam_temperature: 0.3       # log-likelihoods are scaled by this (beams are not independent)

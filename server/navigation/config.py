@@ -74,7 +74,7 @@ class LocalizerConfig:
     mode: str = "amcl"
     scan_source: str = "laser"
     num_particles: int = 400
-    max_beams: int = 40
+    max_beams: int = 45
     sigma_hit: float = 0.08
     z_hit: float = 0.9
     z_rand: float = 0.1
@@ -83,11 +83,11 @@ class LocalizerConfig:
     update_min_a: float = 0.08
     update_period_s: float = 0.5
     resample_interval: int = 2
-    alpha_trans: float = 0.15
-    alpha_rot: float = 0.1
+    alpha_trans: float = 0.08
+    alpha_rot: float = 0.05
     alpha_trans_rot: float = 0.05
-    init_std_xy: float = 0.3
-    init_std_theta: float = 0.2
+    init_std_xy: float = 0.05
+    init_std_theta: float = 0.05
     converged_std_xy: float = 0.08
     beam_temperature: float = 0.3
 

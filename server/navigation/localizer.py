@@ -41,7 +41,8 @@ class Localizer:
         self.rng = np.random.default_rng(seed)
         c = self.config
         occupied = grid.occupied
-        dist = ndimage.distance_transform_edt(~occupied) * grid.resolution
+        # beams end on a wall's face, half a cell before the occupied cell's centre
+        dist = np.maximum(ndimage.distance_transform_edt(~occupied) * grid.resolution - 0.5 * grid.resolution, 0.0)
         dist = np.minimum(dist, c.likelihood_max_dist)
         # log p(z | x) per cell, mixing a Gaussian hit model with a uniform random-reading term
         p = c.z_hit * np.exp(-0.5 * (dist / c.sigma_hit) ** 2) + c.z_rand / 3.0

@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import math
 import threading
+from collections import deque
 
 from server.backends.base import Pose2D, RobotBackend
 from server.goals import Goal
@@ -47,6 +48,7 @@ class Navigator:
         self._best_t = 0.0
         self._last_scan_stamp: float | None = None
         self._last_obstacle_t = -math.inf
+        self._odom_history: deque[tuple[float, Pose2D]] = deque(maxlen=16)
         self.last_scan = None      # the obstacle-layer scan last used (for /map.png)
         self.cycles = 0
 
@@ -153,8 +155,11 @@ class Navigator:
         lc, oc = self.config.localizer, self.config.costmap.obstacle_layer
         scan = self.backend.get_scan() if lc.scan_source == "laser" else self.backend.get_depth_scan()
         fresh = scan is not None and scan.stamp != self._last_scan_stamp
+        self._odom_history.append((now, odom))
         if lc.mode == "amcl" and fresh:
-            self.localizer.update(odom, scan, now)
+            # the scan was taken at its stamp: pair it with the odometry of that moment, or a
+            # turning robot smears every wall by (lag × turn rate) and the filter follows it
+            self.localizer.update(self._odom_at(scan.stamp, odom), scan, now)
         if fresh:
             self._last_scan_stamp = scan.stamp
         if oc.enabled and now - self._last_obstacle_t >= oc.update_period_s:
@@ -164,6 +169,18 @@ class Navigator:
                 self._costmap.update_scan(self.localizer.pose(odom), obs, now)
                 self.last_scan = obs
                 self._last_obstacle_t = now
+
+    def _odom_at(self, stamp: float, latest: Pose2D) -> Pose2D:
+        """Odometry interpolated at robot time `stamp` from the recent cycles."""
+        hist = self._odom_history
+        if not hist or stamp >= hist[-1][0]:
+            return latest
+        for (t0, p0), (t1, p1) in zip(reversed(list(hist)[:-1]), reversed(list(hist)[1:])):
+            if t0 <= stamp:
+                f = (stamp - t0) / (t1 - t0) if t1 > t0 else 1.0
+                dth = (p1.theta - p0.theta + math.pi) % (2 * math.pi) - math.pi
+                return Pose2D(p0.x + f * (p1.x - p0.x), p0.y + f * (p1.y - p0.y), p0.theta + f * dth)
+        return hist[0][1]
 
     def _control(self, goal: Goal, now: float, odom: Pose2D) -> None:
         c = self.config.controller
