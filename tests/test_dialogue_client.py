@@ -23,12 +23,13 @@ def server_missing() -> str | None:
     return None
 
 
-def start_server(**kw):
+def start_server(*args: str, **kw):
+    """A started LiveServer (caller closes it), or a skip while the server is not in the tree."""
     reason = server_missing()
     if reason:
         pytest.skip(reason)
     from tests.support.live_server import LiveServer
-    return LiveServer(time_scale=kw.pop("time_scale", TIME_SCALE), **kw).start()
+    return LiveServer(*args, time_scale=kw.pop("time_scale", TIME_SCALE), **kw).start()
 
 
 @pytest.fixture(scope="module")

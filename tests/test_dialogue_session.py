@@ -6,10 +6,16 @@ from __future__ import annotations
 
 import math
 import time
+from pathlib import Path
+
+import yaml
 
 import pytest
 
+from tests.test_dialogue_client import start_server
 from tests.test_dialogue_e2e import Visitor, fresh, live, near  # noqa: F401  (fixtures)
+
+ROOT = Path(__file__).resolve().parents[1]
 
 NLU = {
     "could you please take me to the healthcare department": ("TakeToPlace", {"room": "healthcare"}),
@@ -20,6 +26,7 @@ NLU = {
     "yes please": ("Accept", {}),
     "stop": ("AbortRobot", {}),
     "could you turn left please": ("TurnRobot", {"direction": "left"}),
+    "could you please take me to the storage room": ("TakeToPlace", {"room": "storage"}),
 }
 
 
@@ -85,3 +92,22 @@ def test_server_killed_mid_tour_and_client_recovers(fresh) -> None:
     state = fresh.get("/state").json()
     assert state["dop_sum"] > 0 and state["turns"] >= 3
     v.session.close()
+
+
+def test_unreachable_place_is_told_with_the_servers_reason(tmp_path: Path) -> None:
+    """A location inside an obstacle of the lab map: the planner's 409 no_path reaches the visitor."""
+    raw = yaml.safe_load((ROOT / "data" / "locations.yaml").read_text())
+    raw["locations"].append({"id": "storage", "name": "Storage room", "x": 7.0, "y": 7.0,
+                             "theta": 0.0, "description": "Behind the wall."})
+    path = tmp_path / "locations.yaml"
+    path.write_text(yaml.safe_dump(raw))
+    srv = start_server("--locations", str(path))
+    try:
+        v = Visitor(srv.url, nlu=table_nlu)
+        turn = v.say("Could you please take me to the storage room?")
+        assert turn["system_acts"] == ["NoPath"]
+        assert "storage room" in turn["responses"][0] and "wall" in turn["responses"][0]
+        assert srv.get("/navigation/goals/current").status_code == 404
+        v.session.close()
+    finally:
+        srv.close()
