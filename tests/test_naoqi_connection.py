@@ -2,6 +2,8 @@
 accepts TCP but never speaks qi, and the fake robot killed mid-motion and brought back."""
 from __future__ import annotations
 
+import os
+import signal
 import socket
 import threading
 
@@ -80,5 +82,30 @@ def test_robot_killed_mid_motion_then_back(tmp_path):
             assert received.count("ALMotion.moveTo") == 1  # the new robot got only the new command
             pose = backend.get_robot_position()
             assert pose.x == pytest.approx(-0.3, abs=0.02)  # fresh robot: start pose + 0.2 m
+        finally:
+            backend.shutdown()
+
+
+def test_frozen_robot_counts_as_lost_and_heals_when_it_resumes(tmp_path):
+    """SIGSTOP: TCP stays up but nothing answers (a hung NAOqi, a Wi-Fi black hole)."""
+    proc = FakeRobotProcess(map_yaml=room_map(tmp_path), start=(-0.5, 0.0, 0.0), time_scale=SCALE)
+    with proc:
+        backend = NaoqiBackend(proc.url, start=proc.start_pose, time_scale=SCALE, call_timeout=0.5,
+                               connect_timeout=1.0, reconnect_backoff=(0.2, 1.0))
+        backend.start()
+        try:
+            os.kill(proc.proc.pid, signal.SIGSTOP)
+            try:
+                for _ in range(3):
+                    with pytest.raises(BackendUnavailable, match="did not answer ALMotion.getRobotPosition"):
+                        backend.get_robot_position()
+                health = backend.health()
+                assert health.status == "disconnected" and "stopped answering" in health.reason
+                with pytest.raises(BackendUnavailable):
+                    backend.move_toward(0.2, 0.0, 0.0)
+            finally:
+                os.kill(proc.proc.pid, signal.SIGCONT)
+            wait_until(lambda: backend.health().status == "ok", timeout=60.0, what="the reconnection")
+            assert backend.get_robot_position().x == pytest.approx(-0.5, abs=0.01)
         finally:
             backend.shutdown()

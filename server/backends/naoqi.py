@@ -31,6 +31,7 @@ JOINT_LIMITS = {"HeadYaw": (-2.0857, 2.0857), "HeadPitch": (-0.7068, 0.6371)}
 # pepper's shoulder LEDs are NAOqi's "ChestLeds" group; accept the friendlier names too.
 LED_ALIASES = {"ShoulderLeds": "ChestLeds", "ShoulderLEDs": "ChestLeds"}
 PITCH_SHIFT_RANGE = (1.0, 4.0)  # ALTextToSpeech pitchShift (0 = off, otherwise 1..4)
+MAX_TIMEOUTS = 3               # calls in a row without an answer = the connection is lost
 WAKE_UP_TIMEOUT = 30.0          # s: ALMotion.wakeUp stiffens the joints and stands Pepper up
 
 
@@ -62,7 +63,7 @@ class NaoqiBackend(RobotBackend):
     name = "naoqi"
 
     def __init__(self, robot_url: str | None = None, start: Pose2D | None = None,
-                 connect_timeout: float = 5.0, call_timeout: float = 5.0,
+                 connect_timeout: float = 5.0, call_timeout: float = 2.0,
                  reconnect_backoff: tuple[float, float] = (0.5, 5.0), time_scale: float = 1.0,
                  laser_range: tuple[float, float] = (0.1, 3.0), words_per_second: float = 2.5,
                  wake_up: bool = True, **ignored: Any) -> None:
@@ -89,7 +90,7 @@ class NaoqiBackend(RobotBackend):
         self._move_target: Pose2D | None = None
         self._stop_reason: str | None = None
         self._rgb: dict[str, tuple[float, float, float]] = {}
-        self._reconnects, self._generation = 0, 0
+        self._reconnects, self._generation, self._timeouts = 0, 0, 0
         self._started = self._closing = False
         self._thread: threading.Thread | None = None
 
@@ -208,8 +209,23 @@ class NaoqiBackend(RobotBackend):
                 delay = min(delay * 2.0, self._backoff[1])
 
     def _call(self, service: str, method: str, *args: Any, timeout: float | None = None) -> Any:
-        """A remote call with a bounded wait; any failure is BackendUnavailable with a reason."""
-        return self._future(service, method, *args).value(int((timeout or self._call_timeout) * 1000))
+        """A remote call with a bounded wait; any failure is BackendUnavailable with a reason.
+        A robot that stops answering while TCP stays up (frozen, Wi-Fi black hole) never fires
+        `disconnected`: `MAX_TIMEOUTS` timeouts in a row count as a lost connection."""
+        future = self._future(service, method, *args)
+        try:
+            result = future.value(int((timeout or self._call_timeout) * 1000))
+        except BackendUnavailable:
+            if future.timed_out:
+                with self._lock:
+                    self._timeouts += 1
+                    if self._timeouts >= MAX_TIMEOUTS:
+                        self._timeouts = 0
+                        self._on_disconnected(self._generation, f"it stopped answering: {MAX_TIMEOUTS} calls "
+                                                                f"in a row timed out")
+            raise
+        self._timeouts = 0
+        return result
 
     def _future(self, service: str, method: str, *args: Any) -> Any:
         with self._lock:
@@ -219,7 +235,7 @@ class NaoqiBackend(RobotBackend):
                     raise BackendUnavailable(f"the robot at {self.robot_url} has no {service} service")
                 raise BackendUnavailable(self._reason or f"the robot at {self.robot_url} is not connected")
         try:
-            return _Waitable(getattr(proxy, method)(*args, _async=True), f"{service}.{method}")
+            return _Waitable(getattr(proxy, method)(*args, _async=True), f"{service}.{method}", self.robot_url)
         except (RuntimeError, AttributeError) as exc:
             raise BackendUnavailable(f"{service}.{method} failed on the robot: {exc}") from None
 
@@ -302,7 +318,7 @@ class NaoqiBackend(RobotBackend):
     @staticmethod
     def _remote(proxy: Any, method: str, *args: Any, timeout: float) -> Any:
         """A call on a proxy not yet published in `_services` (while connecting)."""
-        return _Waitable(getattr(proxy, method)(*args, _async=True), method).value(int(timeout * 1000))
+        return _Waitable(getattr(proxy, method)(*args, _async=True), method, "").value(int(timeout * 1000))
 
     def _raw_position(self, motion: Any) -> Pose2D:
         x, y, th = self._remote(motion, "getRobotPosition", True, timeout=self._call_timeout)
@@ -371,14 +387,20 @@ class NaoqiBackend(RobotBackend):
 class _Waitable:
     """A qi.Future with the backend's error translation and a Python-side callback."""
 
-    def __init__(self, future: Any, what: str) -> None:
-        self._future, self._what = future, what
+    def __init__(self, future: Any, what: str, url: str) -> None:
+        self._future, self._what, self._url = future, what, url
+        self.timed_out = False
 
     def value(self, timeout_ms: int) -> Any:
         try:
             return self._future.value(timeout_ms)
         except RuntimeError as exc:
-            raise BackendUnavailable(f"{self._what}: {_explain(exc, timeout_ms / 1000.0)}") from None
+            where = f" at {self._url}" if self._url else ""
+            if "timeout" in str(exc).lower():
+                self.timed_out = True
+                raise BackendUnavailable(f"the robot{where} did not answer {self._what} within "
+                                         f"{timeout_ms / 1000.0:.1f} s") from None
+            raise BackendUnavailable(f"{self._what} failed on the robot{where}: {exc}") from None
 
     def done(self) -> bool:
         return bool(self._future.isFinished())
