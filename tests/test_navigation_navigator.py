@@ -242,7 +242,7 @@ def test_localizer_tracks_drifting_odometry():
     nav = Navigator(robot, grid, NavConfig.load())
     nav.start()
     # start from a wrong guess: 0.3 m and 10 degrees off
-    nav.set_initial_pose(Pose2D(sx + 0.25, sy - 0.17, math.radians(10)))
+    nav.set_initial_pose(Pose2D(sx + 0.25, sy - 0.17, math.radians(10)), std_xy=0.3, std_theta=0.2)
     errors, odo_errors = [], []
     try:
         for x, y in ((6.5, 4.0), (6.5, 1.0), (1.0, 1.0)):
