@@ -9,20 +9,16 @@ import time
 import pytest
 from openapi_spec_validator import validate
 
-from server import create_app, shutdown_app
-from server.config import ServerConfig
 from server.openapi import ROUTES
-from tests.support.live_server import write_test_world
+from tests.support.live_server import in_process_app
 
 API = "/api/v1"
 
 
 @pytest.fixture(scope="module")
 def app(tmp_path_factory):
-    map_yaml, loc_yaml = write_test_world(tmp_path_factory.mktemp("world"))
-    application = create_app(ServerConfig(map_path=map_yaml, locations_path=loc_yaml, time_scale=20.0))
-    yield application
-    shutdown_app(application)
+    with in_process_app(tmp_path_factory.mktemp("world")) as application:
+        yield application
 
 
 @pytest.fixture
@@ -268,9 +264,7 @@ def test_speech_reaches_the_sim_with_the_voice_pitch(client, app):
 
 
 def test_a_failed_robot_is_503_and_unhealthy(tmp_path):
-    map_yaml, loc_yaml = write_test_world(tmp_path)
-    broken = create_app(ServerConfig(map_path=map_yaml, locations_path=loc_yaml, time_scale=20.0), navigation=False)
-    try:
+    with in_process_app(tmp_path, navigation=False) as broken:
         c = broken.test_client()
         broken.extensions["polinav"].backend.inject_fault("motor board not responding")
         deadline = time.monotonic() + 10   # the fault strikes at the sim's next step
@@ -283,5 +277,3 @@ def test_a_failed_robot_is_503_and_unhealthy(tmp_path):
             e = err(c.post(API + path, json=body), 503, "robot_unavailable")
             assert "motor board" in e["message"]
         assert c.get(f"{API}/robot").status_code in (200, 503)
-    finally:
-        shutdown_app(broken)

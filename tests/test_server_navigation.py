@@ -8,9 +8,7 @@ import time
 
 import pytest
 
-from server import create_app, shutdown_app
-from server.config import ServerConfig
-from tests.support.live_server import write_test_world
+from tests.support.live_server import in_process_app
 
 API = "/api/v1"
 pytest.importorskip("server.navigation.navigator", reason="the navigator (server/navigation) is not in this tree")
@@ -18,10 +16,8 @@ pytest.importorskip("server.navigation.navigator", reason="the navigator (server
 
 @pytest.fixture(scope="module")
 def app(tmp_path_factory):
-    map_yaml, loc_yaml = write_test_world(tmp_path_factory.mktemp("world"))
-    application = create_app(ServerConfig(map_path=map_yaml, locations_path=loc_yaml, time_scale=20.0))
-    yield application
-    shutdown_app(application)
+    with in_process_app(tmp_path_factory.mktemp("world")) as application:
+        yield application
 
 
 @pytest.fixture

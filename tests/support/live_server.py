@@ -15,12 +15,14 @@ Arguments: `*args` extra command-line options (e.g. "--map", "x.yaml", "--backen
 `Authorization: Bearer` by the helpers); `port` (default: a free one); `env` (extra
 environment); `host`; `startup_timeout` (wall seconds to wait for /health, default 90);
 `wait_ok` (wait for /health status "ok", not only for any answer; default True).
+`in_process_app(folder)` is the same app in-process (for Flask's test client), over the test world.
 `.log_text()` is the server's stdout+stderr so far (printed on start-up failure).
 Every instance is also stopped at interpreter exit, so a failing test never leaks a server.
 """
 from __future__ import annotations
 
 import atexit
+import contextlib
 import os
 import signal
 import socket
@@ -223,3 +225,20 @@ def write_test_world(folder: str | Path) -> tuple[Path, Path]:
     loc_yaml = folder / "locations.yaml"
     loc_yaml.write_text(yaml.safe_dump(locations, sort_keys=False))
     return Path(map_yaml), loc_yaml
+
+
+@contextlib.contextmanager
+def in_process_app(folder: str | Path, time_scale: float = 20.0, **config: Any):
+    """The real Flask app (real sim backend, navigator) over `write_test_world(folder)`, for
+    Flask's test client; shut down (robot stopped, sim released) when the block ends."""
+    from server import create_app, shutdown_app
+    from server.config import ServerConfig
+
+    navigation = config.pop("navigation", True)
+    map_yaml, loc_yaml = write_test_world(folder)
+    app = create_app(ServerConfig(map_path=map_yaml, locations_path=loc_yaml, time_scale=time_scale, **config),
+                     navigation=navigation)
+    try:
+        yield app
+    finally:
+        shutdown_app(app)
