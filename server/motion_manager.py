@@ -93,20 +93,18 @@ class MotionManager:
         return goal
 
     def navigate(self, pose: Pose2D, target: dict[str, Any]) -> Goal:
-        """A map-frame goal through the Navigator; raises the navigator's NoPath at once."""
+        """A map-frame goal through the Navigator. NoPath propagates at once and then nothing
+        has changed (a running teleop or move_to goes on); else it preempts whatever ran."""
         if self.navigator is None:
             raise RuntimeError("no navigator")
-        with self._lock:
+        with self._lock:   # the dead-man takes this lock too: it cannot stop the new goal
             previous = self._active if self._active is not None and self._active.is_active else None
-            goal = Goal(kind="navigate", target=target)
-            if previous is not None and previous.kind == "move_to":
-                self._cancel_active("preempted by a navigation goal")
-            if self._teleop_deadline is not None:
-                self._teleop_deadline = None
-                self.backend.stop_move()
-            goal = self.navigator.go_to_pose(pose, goal)   # raises NoPath; preempts its own goal
-            if previous is not None and previous.kind == "navigate":
-                previous.finish("canceled", "preempted by a new navigation goal")
+            goal = self.navigator.go_to_pose(pose, Goal(kind="navigate", target=target))
+            if previous is not None and previous is not goal:
+                previous.finish("canceled", f"preempted by navigation goal {goal.id}")
+            if self._teleop_deadline is not None or (previous is not None and previous.kind == "move_to"):
+                self.backend.stop_move()   # end the moveTo / teleop velocity; the navigator drives next cycle
+            self._teleop_deadline = None
             self._remember(goal)
             self._active = goal
         return goal

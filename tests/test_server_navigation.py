@@ -114,3 +114,16 @@ def test_stop_and_delete_cancel_navigation(client):
 def test_map_png(client):
     r = client.get(f"{API}/map.png")
     assert r.status_code == 200 and r.mimetype == "image/png" and r.data[:4] == b"\x89PNG"
+
+
+def test_no_path_leaves_a_running_move_to_alone(client):
+    g = client.post(f"{API}/motion/move_to", json={"x": 0.0, "y": 0.0, "theta": 1.0}).get_json()
+    r = client.post(f"{API}/navigation/goals", json={"location_id": "closet"})
+    assert r.status_code == 409
+    assert client.get(f"{API}/navigation/goals/{g['id']}").get_json()["status"] in ("active", "succeeded")
+    nav = client.post(f"{API}/navigation/goals", json={"location_id": "hall"}).get_json()
+    old = client.get(f"{API}/navigation/goals/{g['id']}").get_json()
+    assert old["status"] in ("canceled", "succeeded")
+    if old["status"] == "canceled":
+        assert nav["id"] in old["reason"]
+    assert wait_goal(client, nav["id"])["status"] == "succeeded"
