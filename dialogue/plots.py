@@ -48,7 +48,13 @@ def turn_series(records: list[dict[str, Any]]) -> dict[str, Any]:
     for t in turns:
         rgb = ((t.get("state") or {}).get("actuators") or {}).get("led_rgb")
         led.append([float(c) for c in rgb[:3]] if isinstance(rgb, list) and len(rgb) >= 3 else [1, 1, 1])
+    arrivals, seen = [], 0
+    for r in records:                 # where in the turn sequence the robot reached a place
+        seen += r.get("type") == "turn"
+        if r.get("type") == "event" and r.get("event") in ("arrived", "aborted"):
+            arrivals.append((seen - 0.5, r.get("location") or "", r["event"]))
     return {
+        "arrivals": arrivals,
         "labels": [f"{i + 1}\n{t.get('act') or '?'}" for i, t in enumerate(turns)],
         "users": [t.get("user", "") for t in turns],
         "dop": np.array([float(t.get("dop") or 0.0) for t in turns]),
@@ -82,6 +88,11 @@ def plot(records: list[dict[str, Any]], out: Path, title: str | None = None) -> 
         axis.plot(x, s[key], "o", color="tab:blue", ms=3)
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
+    for xpos, location, event in s["arrivals"]:
+        for axis in axes[:4]:
+            axis.axvline(xpos, color="tab:green" if event == "arrived" else "tab:red", ls="--", lw=0.8)
+        ax.annotate(f"{event} {location}", (xpos, 1.02), xycoords=("data", "axes fraction"),
+                    fontsize=7, ha="center", rotation=0)
     axes[4].imshow(s["led"][np.newaxis, :, :], aspect="auto",
                    extent=(-0.5, len(x) - 0.5, 0, 1))
     axes[4].set_yticks([])
