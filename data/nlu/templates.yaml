@@ -17,25 +17,30 @@ entities:
   room:
     retail: [the retail department, the retail section, the retail area, retail, the shop,
              the store, the sales area, the shopping area, the retail zone, the retail stand,
-             the shops, the retail booth, shopping, the market area, the retail exhibit]
+             the shops, the retail booth, shopping, the market area, the retail exhibit,
+             the shopping one, the retail one, the retail bit, the shop area, the store section]
     education: [the education department, the education section, education, the classroom,
                 the school, the learning area, the training area, the school area,
                 the education area, the teaching area, learning, the lecture area,
-                the classroom area, the education exhibit, the e learning area]
+                the classroom area, the education exhibit, the e learning area,
+                the education one, the school one, the learning bit, the training one]
     tourism: [the tourism department, the tourism section, tourism, the travel area, travel,
               the travel agency, holidays, the holiday area, the tourist area, the travel section,
-              the vacation area, trips, the travel desk, the tourism exhibit, the tourist info]
+              the vacation area, trips, the travel desk, the tourism exhibit, the tourist info,
+              the travel one, the tourism one, the travel bit, the holiday one, the travel stuff]
     healthcare: [the healthcare department, the healthcare section, healthcare, health care,
                  the medical area, the clinic, the doctor, health, the health department,
                  the medical section, the hospital area, the health area, medicine,
-                 the medical department, the healthcare exhibit]
+                 the medical department, the healthcare exhibit,
+                 the medical one, the health one, the healthcare one, the medical bit, the health stuff]
   direction:
     forward: [go ahead, go forward, move forward, go straight, move ahead, keep going,
               go straight ahead, move on, drive forward, step forward, go on ahead,
-              roll forward, head forward, go a bit forward, move a little forward, advance]
+              roll forward, head forward, go a bit forward, move a little forward, advance,
+              go forwards, move forwards, go straight on, walk forward, come forward]
     backward: [go back, move back, go backwards, move backward, back up, step back,
                reverse, drive backwards, move a bit back, go back a little, back off a bit,
-               roll back, take a step back, come back a bit]
+               roll back, take a step back, come back a bit, move backwards, walk back, go backward]
     left: [go left, move left, move to the left, go to the left, step to the left,
            shift left, slide to the left, move a bit to the left, go to your left, drive left,
            move over to the left, step left]
@@ -229,7 +234,9 @@ acts:
           "no not that one", "i dont think so", "no i want to stop the tour", "not this time",
           "no lets not", "no i dont want to see it", "skip it", "no i prefer not",
           "i would rather not", "no i have to go", "nothing else", "thats all", "no nothing",
-          "no more places", "enough for today", "no that is enough", "nop", "noo"]
+          "no more places", "enough for today", "no that is enough", "nop", "noo",
+          "i dont want to see it", "i dont want to go there", "no i dont want to visit it",
+          "no i would rather leave", "not that one", "no skip it", "nah im fine", "nah thanks"]
       -1: ["no leave me alone", "no go away", "no obviously not", "no stop asking",
            "no and stop bothering me", "nope not interested at all", "hell no",
            "no shut up", "no never"]
@@ -291,7 +298,10 @@ acts:
           "open the door", "turn on the lights", "book me a flight", "carry my bag",
           "charge my phone", "send an email", "buy me lunch", "tell me a story",
           "cook dinner", "do my homework", "find my keys", "call my mom",
-          "fetch me a drink", "vacuum the carpet", "wash the dishes", "print this document"]
+          "fetch me a drink", "vacuum the carpet", "wash the dishes", "print this document",
+          "dance", "jump", "sing", "tell me about yourself", "explain quantum physics",
+          "solve this equation", "play a game with me", "tell me the time", "make me laugh",
+          "take a picture of me", "cook me something", "water the plants", "walk my dog"]
     phrases:
       na: ["what is the weather like", "is it going to rain today", "how hot is it outside",
            "what time is it", "what day is it today", "how old are you", "what is your name",
@@ -323,7 +333,15 @@ acts:
            "how do i reset my password", "is the coffee machine working", "nothing", "test test",
            "one two three", "la la la", "can you do a backflip", "what is love",
            "where is professor smith office", "where is room 101", "i want a sandwich",
-           "i want to eat", "i want to sleep", "i want to go home"]
+           "i want to eat", "i want to sleep", "i want to go home",
+           "who are you", "where are you from", "what are you", "do you like music", "are you happy",
+           "where do you live", "what is your favourite colour", "do you have a family",
+           "what languages do you speak", "what is your job", "are you a boy or a girl",
+           "my brother is sick at home", "the plant is dying", "my neighbour is a doctor",
+           "i used to work in a shop", "my daughter goes to school", "i went on holiday last year",
+           "what is the time", "whats the date today", "how is the weather", "what is new",
+           "can you hear me", "are you listening", "is this thing on", "hello world program",
+           "where can i get a coffee nearby", "is there a bar around here", "where can i print"]
 
 noise:
   fillers: [um, uh, like, erm, hmm, so, well, ok so, uhm, er]

@@ -5,8 +5,8 @@ Two sources, both reviewable YAML under data/nlu/:
   order) from politeness wrappers x request phrases x everyday slot words, plus noisy copies
   (fillers, text-speak, typos), so the same file always yields the same examples.
 * heldout.yaml -> the *heldout* split: hand-written natural utterances, not generated from the
-  templates, never used by any training (NLU or politeness). Any generated text that collides
-  with a held-out text is dropped from train so the split stays clean.
+  templates, never used by any training (NLU or politeness). A hand-written text that the
+  generator also produces is in train, so it is left out of heldout: the split stays clean.
 
 Politeness: 1 polite, 0 neutral, -1 impolite, None where it does not apply (scenario.md).
 """
@@ -194,7 +194,7 @@ def _load_yaml(path: Path) -> Any:
 
 
 @lru_cache(maxsize=1)
-def _heldout() -> tuple[Example, ...]:
+def _heldout_all() -> tuple[Example, ...]:
     rows = _load_yaml(HELDOUT)["examples"]
     out = []
     for text, act, slots, pol in rows:
@@ -208,14 +208,21 @@ def _heldout() -> tuple[Example, ...]:
 
 
 @lru_cache(maxsize=1)
+def _heldout() -> tuple[Example, ...]:
+    """Hand-written examples whose text the generator does not also produce (those are not held out:
+    the deployed models should know "hello" and "stop"), so no held-out text is ever trained on."""
+    train = {g.example.text for g in _train_grouped()}
+    return tuple(e for e in _heldout_all() if e.text not in train)
+
+
+@lru_cache(maxsize=1)
 def _train_grouped() -> tuple[Grouped, ...]:
-    held = {e.text for e in _heldout()}
     seen: set[str] = set()
     out = []
     for g in _Generator(_load_yaml(TEMPLATES)).generate():
         t = g.example.text
-        if not t or t in seen or t in held:
-            continue  # first label wins for a duplicate text; held-out texts never enter train
+        if not t or t in seen:
+            continue  # first label wins for a duplicate text
         seen.add(t)
         out.append(g)
     return tuple(out)
@@ -237,6 +244,26 @@ def load_examples(split: str = "train") -> list[Example]:
     if split == "all":
         return load_examples("train") + load_examples("heldout")
     raise ValueError(f"unknown split {split!r}: use 'train', 'heldout' or 'all'")
+
+
+@lru_cache(maxsize=1)
+def entity_surfaces() -> dict[str, dict[str, tuple[str, ...]]]:
+    """Entity -> canonical value -> normalised surface words (with gerunds and fixed phrases), for
+    Snips' entity synonyms. Entities: room (TakeToPlace), direction (MoveRobot), turn (TurnRobot)."""
+    spec = _load_yaml(TEMPLATES)
+    out: dict[str, dict[str, tuple[str, ...]]] = {}
+    for entity in ("room", "direction", "turn"):
+        values: dict[str, set[str]] = {}
+        for value, surfaces in spec["entities"][entity].items():
+            forms = {normalise(x) for x in surfaces}
+            if entity != "room":
+                forms |= {gerund(x) for x in forms}
+            values[value] = forms
+        out[entity] = {v: tuple(sorted(f)) for v, f in values.items()}
+    return out
+
+
+ACT_ENTITY: dict[str, str] = {"TakeToPlace": "room", "MoveRobot": "direction", "TurnRobot": "turn"}
 
 
 def data_hash() -> str:

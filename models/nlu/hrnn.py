@@ -1,0 +1,174 @@
+"""The hierarchical RNN of Bothe et al. (ICSR 2018), Figure 2, in PyTorch.
+
+Layer 1: a bidirectional GRU over the tokens; its hidden states are `utt_rep1` (pooled -> dialogue act).
+Layer 2: a GRU over the sequence of layer-1 states; pooled `utt_rep2` -> slot (none, room, direction).
+Layer 3: a GRU over the layer-2 states; pooled -> slot value, where the detected slot is the switch
+that masks which values are allowed (a room slot can only yield a room, ...).
+
+Tokens are embedded as word vector + mean of hashed character 3-grams (fastText style), so typos
+and unseen words ("retial", "healthcre") still land near the words they resemble; training uses word
+dropout so the model learns to lean on the n-grams. Empty input is a single <empty> token.
+"""
+from __future__ import annotations
+
+import json
+import zlib
+from collections import Counter
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import torch
+from torch import nn
+
+from models.nlu.dataset import ACT_SLOT, ACTS, SLOT_VALUES, normalise
+
+SLOTS: tuple[str, ...] = ("none", "room", "direction")
+VALUES: tuple[str, ...] = SLOT_VALUES["room"] + SLOT_VALUES["direction"]
+PAD, UNK, EMPTY = "<pad>", "<unk>", "<empty>"
+MAX_TOKENS = 40
+
+
+@dataclass
+class HRNNConfig:
+    """Sizes and tokenizer settings; saved with the weights so a checkpoint is self-describing."""
+    emb_dim: int = 64
+    hidden: int = 64
+    ngram_buckets: int = 4096
+    ngram_n: int = 3
+    max_ngrams: int = 16
+    dropout: float = 0.2
+
+
+class Tokenizer:
+    """Words -> ids (vocabulary from training data) plus hashed char n-gram ids for each word."""
+
+    def __init__(self, vocab: list[str], cfg: HRNNConfig) -> None:
+        self.vocab = vocab
+        self.index = {w: i for i, w in enumerate(vocab)}
+        self.cfg = cfg
+        self._gram_cache: dict[str, list[int]] = {}
+
+    @classmethod
+    def build(cls, texts: list[str], cfg: HRNNConfig, min_count: int = 1) -> "Tokenizer":
+        counts = Counter(w for t in texts for w in normalise(t).split())
+        words = sorted(w for w, c in counts.items() if c >= min_count)
+        return cls([PAD, UNK, EMPTY] + words, cfg)
+
+    def words(self, text: str) -> list[str]:
+        return normalise(text).split()[:MAX_TOKENS] or [EMPTY]
+
+    def ngrams(self, word: str) -> list[int]:
+        """Stable (crc32) hashed char n-grams of '<word>', bucket 0 reserved for padding."""
+        cached = self._gram_cache.get(word)
+        if cached is not None:
+            return cached
+        w = f"<{word}>"
+        n = self.cfg.ngram_n
+        grams = [w[i:i + n] for i in range(max(1, len(w) - n + 1))][: self.cfg.max_ngrams]
+        ids = [1 + zlib.crc32(g.encode("utf-8")) % (self.cfg.ngram_buckets - 1) for g in grams]
+        if len(self._gram_cache) < 50_000:  # bounded: arbitrary user input must not grow it forever
+            self._gram_cache[word] = ids
+        return ids
+
+    def encode(self, texts: list[str]) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """(word ids [B,T], n-gram ids [B,T,G], lengths [B]) padded to the batch maximum."""
+        toks = [self.words(t) for t in texts]
+        T = max(len(t) for t in toks)
+        G = self.cfg.max_ngrams
+        ids = torch.zeros(len(toks), T, dtype=torch.long)
+        grams = torch.zeros(len(toks), T, G, dtype=torch.long)
+        for b, ws in enumerate(toks):
+            for t, w in enumerate(ws):
+                ids[b, t] = self.index.get(w, 1)
+                g = self.ngrams(w) if w != EMPTY else []
+                grams[b, t, : len(g)] = torch.tensor(g, dtype=torch.long)
+        lengths = torch.tensor([len(t) for t in toks], dtype=torch.long)
+        return ids, grams, lengths
+
+
+def _pool(states: torch.Tensor, mask: torch.Tensor) -> torch.Tensor:
+    """Max over valid time steps concatenated with the mean: robust for 1- to 40-word inputs."""
+    m = mask.unsqueeze(-1)
+    mx = states.masked_fill(~m, -1e4).max(dim=1).values
+    mean = (states * m).sum(1) / m.sum(1).clamp(min=1)
+    return torch.cat([mx, mean], dim=-1)
+
+
+class HRNN(nn.Module):
+    """Three stacked RNN layers, each with its own head (act, slot, value)."""
+
+    def __init__(self, vocab_size: int, cfg: HRNNConfig) -> None:
+        super().__init__()
+        self.cfg = cfg
+        h = cfg.hidden
+        self.word = nn.Embedding(vocab_size, cfg.emb_dim, padding_idx=0)
+        self.grams = nn.EmbeddingBag(cfg.ngram_buckets, cfg.emb_dim, mode="mean", padding_idx=0)
+        self.drop = nn.Dropout(cfg.dropout)
+        self.rnn1 = nn.GRU(cfg.emb_dim, h, batch_first=True, bidirectional=True)
+        self.rnn2 = nn.GRU(2 * h, h, batch_first=True, bidirectional=True)
+        self.rnn3 = nn.GRU(2 * h, h, batch_first=True, bidirectional=True)
+        self.act_head = nn.Linear(4 * h, len(ACTS))
+        self.slot_head = nn.Linear(4 * h + len(ACTS), len(SLOTS))
+        self.value_head = nn.Linear(4 * h, len(VALUES))
+        # value mask per slot: the switch of layer 3
+        mask = torch.zeros(len(SLOTS), len(VALUES), dtype=torch.bool)
+        for s, name in enumerate(SLOTS):
+            for v, value in enumerate(VALUES):
+                mask[s, v] = name != "none" and value in SLOT_VALUES[name]
+        self.register_buffer("value_mask", mask)
+
+    def _run(self, rnn: nn.GRU, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
+        packed = nn.utils.rnn.pack_padded_sequence(x, lengths, batch_first=True, enforce_sorted=False)
+        out, _ = rnn(packed)
+        out, _ = nn.utils.rnn.pad_packed_sequence(out, batch_first=True, total_length=x.shape[1])
+        return out
+
+    def forward(self, ids: torch.Tensor, grams: torch.Tensor, lengths: torch.Tensor,
+                slot: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """Logits for act, slot and value. `slot` (teacher forcing) picks the value mask in
+        training; at inference the predicted slot does."""
+        B, T = ids.shape
+        g = self.grams(grams.view(B * T, -1)).view(B, T, -1)
+        x = self.drop(self.word(ids) + g)
+        mask = torch.arange(T).unsqueeze(0) < lengths.unsqueeze(1)
+        utt_rep1 = self._run(self.rnn1, x, lengths)
+        act = self.act_head(self.drop(_pool(utt_rep1, mask)))
+        utt_rep2 = self._run(self.rnn2, self.drop(utt_rep1), lengths)
+        slot_logits = self.slot_head(torch.cat([self.drop(_pool(utt_rep2, mask)),
+                                                act.softmax(-1).detach()], dim=-1))
+        rep3 = self._run(self.rnn3, self.drop(utt_rep2), lengths)
+        raw = self.value_head(self.drop(_pool(rep3, mask)))
+        switch = slot if slot is not None else slot_logits.argmax(-1)
+        value = raw.masked_fill(~self.value_mask[switch], -1e4)
+        return {"act": act, "slot": slot_logits, "value": value, "value_raw": raw}
+
+
+def slot_target(act: str, slots: dict[str, str]) -> tuple[int, int]:
+    """(slot index, value index or -100 = ignore) for one example."""
+    name = ACT_SLOT.get(act)
+    if not name or name not in slots:
+        return 0, -100
+    return SLOTS.index(name), VALUES.index(slots[name])
+
+
+def save(model: HRNN, tok: Tokenizer, path: Path) -> None:
+    """weights.pt (state dict) + tokenizer.json (vocabulary and config) in one folder."""
+    path = Path(path)
+    path.mkdir(parents=True, exist_ok=True)
+    torch.save(model.state_dict(), path / "weights.pt")
+    (path / "tokenizer.json").write_text(json.dumps(
+        {"vocab": tok.vocab, "config": asdict(model.cfg), "acts": list(ACTS), "slots": list(SLOTS),
+         "values": list(VALUES)}))
+
+
+def load(path: Path) -> tuple[HRNN, Tokenizer]:
+    path = Path(path)
+    meta = json.loads((path / "tokenizer.json").read_text())
+    if meta["acts"] != list(ACTS) or meta["values"] != list(VALUES):
+        raise ValueError(f"checkpoint {path} was trained for other labels; run python -m models.nlu.train")
+    cfg = HRNNConfig(**meta["config"])
+    tok = Tokenizer(meta["vocab"], cfg)
+    model = HRNN(len(tok.vocab), cfg)
+    model.load_state_dict(torch.load(path / "weights.pt", map_location="cpu", weights_only=True))
+    model.eval()
+    return model, tok
