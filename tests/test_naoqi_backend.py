@@ -190,3 +190,18 @@ def test_a_resting_robot_is_woken_up_on_connect(robot):
     finally:
         backend.stop_move()
         backend.shutdown()
+
+
+def test_move_to_into_a_wall_stops_short_with_a_reason(robot, backend):
+    insp = robot.inspector()
+    before = insp.truePosition()
+    backend.set_move_config(MoveConfig(max_vel_xy=0.5))
+    backend.move_to(4.0, 0.0, 0.0)  # the room's far wall is ~3 m ahead
+    wait_until(lambda: not backend.move_is_active(), timeout=60.0, what="the blocked moveTo to end")
+    # the fake raises ALMotion/MoveFailed ["Safety", 1, pose] like NAOqi; the backend subscribed to it
+    wait_until(lambda: "NAOqi stopped the move (Safety" in (backend.last_stop_reason() or ""),
+               what="the MoveFailed event")
+    travelled = relative(before, insp.truePosition())[0]
+    assert 1.0 < travelled < 3.0
+    backend.move_to(-travelled, 0.0, 0.0)  # back to where the other tests expect the robot
+    wait_until(lambda: not backend.move_is_active(), timeout=60.0, what="the way back")

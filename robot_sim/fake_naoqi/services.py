@@ -25,13 +25,42 @@ CONFIG_NAMES = {"MaxVelXY": "max_vel_xy", "MaxVelTheta": "max_vel_theta",
                 "MaxAccXY": "max_acc_xy", "MaxAccTheta": "max_acc_theta"}
 
 
+class _Subscriber:
+    """What ALMemory.subscriber(key) returns on NAOqi: an object whose `signal` fires per event."""
+
+    def __init__(self) -> None:
+        self.signal = qi.Signal("(m)")
+
+
+class MemoryEvents:
+    """ALMemory events (e.g. ALMotion/MoveFailed) shared by the services that raise them."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._subscribers: dict[str, _Subscriber] = {}
+        self.last: dict[str, Any] = {}
+
+    def subscriber(self, key: str) -> _Subscriber:
+        with self._lock:
+            return self._subscribers.setdefault(str(key), _Subscriber())
+
+    def raise_event(self, key: str, value: Any) -> None:
+        with self._lock:
+            self.last[str(key)] = value
+            sub = self._subscribers.get(str(key))
+        if sub is not None:
+            sub.signal(value)
+
+
 class CallLog:
-    """Every call a client made, with the sim time it arrived at (thread-safe, bounded)."""
+    """Every call a client made, with the sim time it arrived at (thread-safe, bounded), and
+    the robot's ALMemory events (one per robot, so every service holds it)."""
 
     def __init__(self, sim: Any, limit: int = 20000) -> None:
         self._sim, self._limit = sim, limit
         self._lock = threading.Lock()
         self._calls: list[list[Any]] = []
+        self.events = MemoryEvents()
 
     def add(self, name: str, args: tuple) -> None:
         entry = [float(self._sim.time()), name, [_plain(a) for a in args]]
@@ -129,7 +158,11 @@ class ALMotion:
             if self._move_seq != seq:
                 return False
             time.sleep(0.01)
-        return self._move_seq == seq and self._sim.collision_count() == stops
+        if self._sim.collision_count() != stops:  # collision protection stopped it, as NAOqi says:
+            pose = self._sim.get_robot_position()  # [cause, status (1: during the move), position]
+            self._log.events.raise_event("ALMotion/MoveFailed", ["Safety", 1, [float(v) for v in pose]])
+            return False
+        return self._move_seq == seq
 
     def moveIsActive(self) -> bool:
         return bool(self._sim.move_is_active())
@@ -243,6 +276,14 @@ class ALMemory:
 
     def insertData(self, key: str, value: Any) -> None:
         self._data[str(key)] = value
+
+    def subscriber(self, key: str) -> Any:
+        return self._log.events.subscriber(key)
+
+    def raiseEvent(self, key: str, value: Any) -> None:
+        self._log.add("ALMemory.raiseEvent", (key, value))
+        self._data[str(key)] = value
+        self._log.events.raise_event(key, value)
 
     def _laser_values(self) -> dict[str, float]:
         scan = self._sim.get_scan()

@@ -15,7 +15,6 @@ Why it looks the way it does:
 from __future__ import annotations
 
 import logging
-import math
 import threading
 import time as _time
 from typing import Any, Callable
@@ -23,38 +22,16 @@ from typing import Any, Callable
 from server.backends.base import (BackendHealth, BackendUnavailable, LaserScan, MoveConfig,
                                   Pose2D, RobotBackend, Velocity2D)
 from server.backends.naoqi_laser import LASER_KEYS, laser_values_to_scan
+from server.backends.naoqi_util import (Waitable, clip, clip_joint, close_quietly, compose, explain,
+                                        finite, inverse)
 
 log = logging.getLogger(__name__)
 
-# NAOqi joint limits (Pepper), radians: NAOqi clips too, but we want the cached value true.
-JOINT_LIMITS = {"HeadYaw": (-2.0857, 2.0857), "HeadPitch": (-0.7068, 0.6371)}
 # pepper's shoulder LEDs are NAOqi's "ChestLeds" group; accept the friendlier names too.
 LED_ALIASES = {"ShoulderLeds": "ChestLeds", "ShoulderLEDs": "ChestLeds"}
 PITCH_SHIFT_RANGE = (1.0, 4.0)  # ALTextToSpeech pitchShift (0 = off, otherwise 1..4)
 MAX_TIMEOUTS = 3               # calls in a row without an answer = the connection is lost
 WAKE_UP_TIMEOUT = 30.0          # s: ALMotion.wakeUp stiffens the joints and stands Pepper up
-
-
-def _num(value: Any, what: str) -> float:
-    """A finite plain float (qi cannot serialise numpy scalars; NaN would move a robot)."""
-    f = float(value)
-    if not math.isfinite(f):
-        raise ValueError(f"{what} must be a finite number, got {value!r}")
-    return f
-
-
-def _compose(a: Pose2D, b: Pose2D) -> Pose2D:
-    c, s = math.cos(a.theta), math.sin(a.theta)
-    return Pose2D(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, _wrap(a.theta + b.theta))
-
-
-def _inverse(a: Pose2D) -> Pose2D:
-    c, s = math.cos(a.theta), math.sin(a.theta)
-    return Pose2D(-c * a.x - s * a.y, s * a.x - c * a.y, _wrap(-a.theta))
-
-
-def _wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 class NaoqiBackend(RobotBackend):
@@ -91,6 +68,7 @@ class NaoqiBackend(RobotBackend):
         self._stop_reason: str | None = None
         self._rgb: dict[str, tuple[float, float, float]] = {}
         self._reconnects, self._generation, self._timeouts = 0, 0, 0
+        self._subscribers: list[Any] = []
         self._started = self._closing = False
         self._thread: threading.Thread | None = None
 
@@ -150,23 +128,44 @@ class NaoqiBackend(RobotBackend):
                 log.info("waking the robot up (ALMotion.wakeUp)")
                 self._remote(motion, "wakeUp", timeout=WAKE_UP_TIMEOUT)
             odom = self._raw_position(motion)
+            move_failed = self._subscribe(services.get("ALMemory"), "ALMotion/MoveFailed", self._on_move_failed)
         except (RuntimeError, BackendUnavailable) as exc:
-            _close_quietly(session)
-            reason = f"cannot reach the robot at {self.robot_url}: {_explain(exc, self._connect_timeout)}"
+            close_quietly(session)
+            reason = f"cannot reach the robot at {self.robot_url}: {explain(exc, self._connect_timeout)}"
             with self._lock:
                 self._status, self._reason = "disconnected", reason
             raise BackendUnavailable(reason) from None
         with self._lock:
             self._session, self._services = session, services
+            self._subscribers = [move_failed]  # a dropped subscriber object unsubscribes
             self._generation += 1
             generation = self._generation
             if self._odom_to_map is None:  # kept across reconnects: the odometry frame persists
-                self._odom_to_map = _compose(self._start_pose, _inverse(odom))
+                self._odom_to_map = compose(self._start_pose, inverse(odom))
             self._status, self._reason = "ok", None
         session.disconnected.connect(lambda why: self._on_disconnected(generation, str(why)))
         if not session.isConnected():  # lost between connecting and subscribing
             self._on_disconnected(generation, "disconnected while connecting")
         log.info("connected to NAOqi at %s", self.robot_url)
+
+    def _subscribe(self, memory: Any, key: str, callback: Callable[[Any], None]) -> Any:
+        """An ALMemory event subscription, or None where the robot has no such event."""
+        if memory is None:
+            return None
+        try:
+            sub = self._remote(memory, "subscriber", key, timeout=self._call_timeout)
+            sub.signal.connect(callback)
+            return sub
+        except (RuntimeError, AttributeError, BackendUnavailable) as exc:
+            log.info("no %s events from the robot: %s", key, exc)
+            return None
+
+    def _on_move_failed(self, value: Any) -> None:
+        """ALMotion/MoveFailed = [cause, status, obstacle position]: why NAOqi refused/stopped a move."""
+        cause = value[0] if isinstance(value, (list, tuple)) and value else value
+        with self._lock:
+            self._stop_reason = f"NAOqi stopped the move ({cause}: collision protection or an obstacle)" \
+                if cause == "Safety" else f"NAOqi stopped the move ({cause})"
 
     def _on_disconnected(self, generation: int, why: str) -> None:
         with self._lock:
@@ -180,11 +179,11 @@ class NaoqiBackend(RobotBackend):
 
     def _drop_session(self, reason: str) -> None:
         with self._lock:
-            session, self._session, self._services = self._session, None, {}
+            session, self._session, self._services, self._subscribers = self._session, None, {}, []
             self._generation += 1
             self._status, self._reason = "disconnected", reason
         if session is not None:
-            _close_quietly(session)
+            close_quietly(session)
 
     def _reconnect_loop(self) -> None:
         delay = self._backoff[0]
@@ -235,7 +234,7 @@ class NaoqiBackend(RobotBackend):
                     raise BackendUnavailable(f"the robot at {self.robot_url} has no {service} service")
                 raise BackendUnavailable(self._reason or f"the robot at {self.robot_url} is not connected")
         try:
-            return _Waitable(getattr(proxy, method)(*args, _async=True), f"{service}.{method}", self.robot_url)
+            return Waitable(getattr(proxy, method)(*args, _async=True), f"{service}.{method}", self.robot_url)
         except (RuntimeError, AttributeError) as exc:
             raise BackendUnavailable(f"{service}.{method} failed on the robot: {exc}") from None
 
@@ -253,32 +252,32 @@ class NaoqiBackend(RobotBackend):
                 ["MaxAccXY", float(c.max_acc_xy)], ["MaxAccTheta", float(c.max_acc_theta)]]
 
     def move_toward(self, vx: float, vy: float, wz: float) -> None:
-        args = [max(-1.0, min(1.0, _num(v, n))) for v, n in ((vx, "vx"), (vy, "vy"), (wz, "wz"))]
+        args = [max(-1.0, min(1.0, finite(v, n))) for v, n in ((vx, "vx"), (vy, "vy"), (wz, "wz"))]
         self._cancel_move_to("replaced by a velocity command")
         self._call("ALMotion", "moveToward", *args, self._config_list())
 
     def move(self, vx: float, vy: float, wz: float) -> None:
         c = self._config
-        args = [_clip(_num(vx, "vx"), c.max_vel_xy), _clip(_num(vy, "vy"), c.max_vel_xy),
-                _clip(_num(wz, "wz"), c.max_vel_theta)]
+        args = [clip(finite(vx, "vx"), c.max_vel_xy), clip(finite(vy, "vy"), c.max_vel_xy),
+                clip(finite(wz, "wz"), c.max_vel_theta)]
         self._cancel_move_to("replaced by a velocity command")
         self._call("ALMotion", "move", *args, self._config_list())
 
     def move_to(self, x: float, y: float, theta: float) -> None:
-        target = Pose2D(_num(x, "x"), _num(y, "y"), _num(theta, "theta"))
+        target = Pose2D(finite(x, "x"), finite(y, "y"), finite(theta, "theta"))
         future = self._future("ALMotion", "moveTo", target.x, target.y, target.theta, self._config_list())
         with self._lock:
             self._move_future, self._move_target, self._stop_reason = future, target, None
         future.add_callback(self._on_move_to_done)
 
-    def _on_move_to_done(self, future: "_Waitable") -> None:
+    def _on_move_to_done(self, future: "Waitable") -> None:
         reached, error = future.outcome()
         with self._lock:
             if future is not self._move_future:
                 return
             if error:
                 self._stop_reason = f"moveTo failed on the robot: {error}"
-            elif reached is False and self._stop_reason is None:
+            elif reached is False and self._stop_reason is None:  # NAOqi versions without MoveFailed
                 self._stop_reason = ("the robot stopped before reaching the moveTo target "
                                      "(NAOqi collision protection or a stop)")
 
@@ -306,7 +305,7 @@ class NaoqiBackend(RobotBackend):
 
     def set_move_config(self, config: MoveConfig) -> None:
         for name in ("max_vel_xy", "max_vel_theta", "max_acc_xy", "max_acc_theta"):
-            if _num(getattr(config, name), name) <= 0:
+            if finite(getattr(config, name), name) <= 0:
                 raise ValueError(f"{name} must be positive")
         with self._lock:
             self._config = config
@@ -318,7 +317,7 @@ class NaoqiBackend(RobotBackend):
     @staticmethod
     def _remote(proxy: Any, method: str, *args: Any, timeout: float) -> Any:
         """A call on a proxy not yet published in `_services` (while connecting)."""
-        return _Waitable(getattr(proxy, method)(*args, _async=True), method, "").value(int(timeout * 1000))
+        return Waitable(getattr(proxy, method)(*args, _async=True), method, "").value(int(timeout * 1000))
 
     def _raw_position(self, motion: Any) -> Pose2D:
         x, y, th = self._remote(motion, "getRobotPosition", True, timeout=self._call_timeout)
@@ -328,7 +327,7 @@ class NaoqiBackend(RobotBackend):
         x, y, th = self._call("ALMotion", "getRobotPosition", bool(use_sensors))
         with self._lock:
             offset = self._odom_to_map or Pose2D()
-        return _compose(offset, Pose2D(float(x), float(y), float(th)))
+        return compose(offset, Pose2D(float(x), float(y), float(th)))
 
     def get_robot_velocity(self) -> Velocity2D:
         vx, vy, wz = self._call("ALMotion", "getRobotVelocity")
@@ -340,11 +339,11 @@ class NaoqiBackend(RobotBackend):
 
     # --- head -----------------------------------------------------------------------
     def set_angles(self, names: list[str], angles: list[float], speed_fraction: float = 0.2) -> None:
-        names, angles = [str(n) for n in names], [_num(a, "angle") for a in angles]
+        names, angles = [str(n) for n in names], [finite(a, "angle") for a in angles]
         if len(names) != len(angles):
             raise ValueError("set_angles needs one angle per joint name")
-        angles = [_clip_joint(n, a) for n, a in zip(names, angles)]
-        speed = min(1.0, max(0.01, _num(speed_fraction, "speed_fraction")))
+        angles = [clip_joint(n, a) for n, a in zip(names, angles)]
+        speed = min(1.0, max(0.01, finite(speed_fraction, "speed_fraction")))
         self._call("ALMotion", "setAngles", names, angles, speed)
 
     def get_angles(self, names: list[str]) -> list[float]:
@@ -352,9 +351,9 @@ class NaoqiBackend(RobotBackend):
 
     # --- ALLeds ---------------------------------------------------------------------
     def fade_rgb(self, group: str, rgb: tuple[float, float, float], duration: float = 0.0) -> None:
-        r, g, b = (min(1.0, max(0.0, _num(c, "rgb"))) for c in rgb)
+        r, g, b = (min(1.0, max(0.0, finite(c, "rgb"))) for c in rgb)
         name = LED_ALIASES.get(str(group), str(group))
-        self._future("ALLeds", "fadeRGB", name, r, g, b, max(0.0, _num(duration, "duration")))
+        self._future("ALLeds", "fadeRGB", name, r, g, b, max(0.0, finite(duration, "duration")))
         with self._lock:  # ALLeds has no colour read-back for groups: remember what we set
             self._rgb[str(group)] = self._rgb[name] = (r, g, b)
             if name == "AllLeds":
@@ -368,7 +367,7 @@ class NaoqiBackend(RobotBackend):
     def say(self, text: str, pitch_shift: float = 1.0) -> float:
         text = str(text)
         lo, hi = PITCH_SHIFT_RANGE
-        pitch = min(hi, max(lo, _num(pitch_shift, "pitch_shift")))
+        pitch = min(hi, max(lo, finite(pitch_shift, "pitch_shift")))
         self._call("ALTextToSpeech", "setParameter", "pitchShift", pitch)
         self._future("ALTextToSpeech", "say", text)  # finishes when Pepper has said it
         return max(0.3, len(text.split()) / self._words_per_second)
@@ -382,58 +381,3 @@ class NaoqiBackend(RobotBackend):
         if not values or len(values) != len(LASER_KEYS) or any(v is None for v in values):
             return None  # this robot does not publish the laser keys (e.g. a NAO)
         return laser_values_to_scan(values, *self._laser_range, stamp=self.time())
-
-
-class _Waitable:
-    """A qi.Future with the backend's error translation and a Python-side callback."""
-
-    def __init__(self, future: Any, what: str, url: str) -> None:
-        self._future, self._what, self._url = future, what, url
-        self.timed_out = False
-
-    def value(self, timeout_ms: int) -> Any:
-        try:
-            return self._future.value(timeout_ms)
-        except RuntimeError as exc:
-            where = f" at {self._url}" if self._url else ""
-            if "timeout" in str(exc).lower():
-                self.timed_out = True
-                raise BackendUnavailable(f"the robot{where} did not answer {self._what} within "
-                                         f"{timeout_ms / 1000.0:.1f} s") from None
-            raise BackendUnavailable(f"{self._what} failed on the robot{where}: {exc}") from None
-
-    def done(self) -> bool:
-        return bool(self._future.isFinished())
-
-    def outcome(self) -> tuple[Any, str | None]:
-        if self._future.hasError():
-            return None, str(self._future.error())
-        if self._future.isCanceled():
-            return None, "canceled"
-        return self._future.value(), None
-
-    def add_callback(self, fn: Callable[["_Waitable"], None]) -> None:
-        self._future.addCallback(lambda _f: fn(self))
-
-
-def _explain(exc: BaseException, timeout_s: float) -> str:
-    text = str(exc)
-    if "timeout" in text.lower():
-        return f"no answer within {timeout_s:.1f} s"
-    return text
-
-
-def _close_quietly(session: Any) -> None:
-    try:
-        session.close()
-    except RuntimeError:
-        pass
-
-
-def _clip(v: float, limit: float) -> float:
-    return max(-float(limit), min(float(limit), v))
-
-
-def _clip_joint(name: str, angle: float) -> float:
-    lo, hi = JOINT_LIMITS.get(name, (-math.inf, math.inf))
-    return min(hi, max(lo, angle))
