@@ -159,6 +159,18 @@ def test_health_is_public_but_everything_else_needs_the_token(world):
         assert s.get("/robot").status_code == 200  # the helper sends the right token
         doc = s.get("/openapi.json").json()
         assert doc["components"]["securitySchemes"]["bearer"]["scheme"] == "bearer"
+        s.restart()                                # a fresh process on the same port
+        assert s.get("/state").json()["turns"] == 0
+        assert s.stop() == 0                       # SIGTERM: graceful, exit status 0
+        assert "Traceback" not in s.log_text()
+
+
+def test_token_from_the_environment(world):
+    map_yaml, loc_yaml = world
+    with LiveServer("--map", str(map_yaml), "--locations", str(loc_yaml), env={"POLINAV_TOKEN": "from-env"}) as s:
+        assert requests.get(f"{s.url}/robot", timeout=5).status_code == 401
+        ok = requests.get(f"{s.url}/robot", headers={"Authorization": "Bearer from-env"}, timeout=5)
+        assert ok.status_code == 200 and ok.json()["mode"] == "idle"
 
 
 def run_cli(*args: str, env: dict | None = None) -> subprocess.CompletedProcess:
