@@ -55,7 +55,7 @@ def ang_diff(a: float, b: float) -> float:
 
 
 def test_move_to_lands_within_2cm_and_1deg(srv):
-    start = home(srv)["true_pose"]
+    home(srv)
     moves = [(0.8, 0.3, 0.6), (-0.4, 0.0, -1.2), (0.0, -0.5, 0.0)]
     for dx, dy, dth in moves:
         p = robot(srv)["true_pose"]
@@ -69,15 +69,12 @@ def test_move_to_lands_within_2cm_and_1deg(srv):
         assert math.hypot(q["x"] - ex, q["y"] - ey) <= 0.02, (p, q, (ex, ey))
         assert ang_diff(q["theta"], p["theta"] + dth) <= math.radians(1.0)
     assert robot(srv)["mode"] == "idle"
-    back = srv.post("/motion/move_to", json={"x": 0.0, "y": 0.0, "theta": ang_diff(0, 0)}).json()
-    srv.wait_goal(back["id"])
-    assert start is not None
 
 
 def test_move_to_into_a_wall_stops_short_and_says_why(srv):
     state = home(srv)
     pose = state["true_pose"]
-    turn = srv.post("/motion/move_to", json={"x": 0.0, "y": 0.0, "theta": math.atan2(0, 1) - pose["theta"]}).json()
+    turn = srv.post("/motion/move_to", json={"x": 0.0, "y": 0.0, "theta": -pose["theta"]}).json()  # face +x
     assert srv.wait_goal(turn["id"])["status"] == "succeeded"
     pose = robot(srv)["true_pose"]
     goal = srv.post("/motion/move_to", json={"x": WALL_X + 1.0 - pose["x"], "y": 0.0, "theta": 0.0}).json()
