@@ -41,3 +41,13 @@ speech:
   pitch_shift_range: [0.5, 4.0]   # NAOqi accepts 1.0..4.0 (0 = off); 0.5..1 allowed for a deeper voice
 head:
   default_speed_fraction: 0.2
+voice:                       # robot_sim/voice.py: utterances rendered by espeak-ng (when installed)
+  executable: espeak-ng
+  voice: en-us
+  words_per_minute: 160      # ~2.6 words/s, Pepper at speed 100
+  amplitude: 100             # espeak-ng -a (0-200)
+  neutral_pitch: 50          # espeak-ng -p for NAOqi pitchShift 1.0
+  pitch_per_log_shift: 111.0 # p = 50 + 111 ln(pitchShift): measured F0(p) ~ exp(0.009 p), so F0 follows pitchShift
+  timeout_s: 10.0            # wall seconds per rendering
+  max_clips: 64              # cache bound (oldest dropped first) ...
+  max_bytes: 16777216        # ... and its size bound
