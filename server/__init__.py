@@ -42,7 +42,7 @@ def create_app(config: ServerConfig | None = None, backend: RobotBackend | None 
     Raises ConfigError / MapError with a readable message for bad files."""
     from server.motion_manager import MotionManager
     from server.navigation.map_io import MapError, load_map
-    from server.routes import Runtime, motion, navigation as nav_routes, robot, state, system, world
+    from server.routes import Runtime, media, motion, navigation as nav_routes, robot, state, system, world
     from server.state_manager import StateManager, load_behaviour
 
     config = config or ServerConfig()
@@ -74,7 +74,7 @@ def create_app(config: ServerConfig | None = None, backend: RobotBackend | None 
     app.json.sort_keys = False
     app.extensions["polinav"] = Runtime(config=config, backend=backend, state=state_mgr, motion=motion_mgr,
                                         locations=locations, grid=grid, navigator=navigator)
-    for bp in (system.bp, robot.bp, motion.bp, nav_routes.bp, state.bp, world.bp):
+    for bp in (system.bp, robot.bp, motion.bp, nav_routes.bp, state.bp, world.bp, media.bp):
         app.register_blueprint(bp)
     register_error_handlers(app)
 

@@ -3,6 +3,7 @@
 `ROUTES` is the table of every route; a test checks it against the Flask URL map."""
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -66,6 +67,14 @@ ROUTES: tuple[RouteSpec, ...] = (
               tags=("state",)),
     RouteSpec("post", "/speech", "Say a text with the current voice pitch.", s.SpeechResponse, body=s.SpeechRequest,
               errors=B, tags=("speech",)),
+    RouteSpec("get", "/speech/recent", "Recent utterances (newest last) and their audio.", s.SpeechRecentResponse,
+              errors=(400,), query=s.SpeechRecentQuery, tags=("speech",)),
+    RouteSpec("get", "/speech/{clip_id}.wav", "One utterance as audio (sim with espeak-ng).", None,
+              errors=(404, 503), media="audio/wav", tags=("speech",)),
+    RouteSpec("get", "/speech/latest.wav", "The latest utterance as audio.", None, errors=(404, 503),
+              media="audio/wav", tags=("speech",)),
+    RouteSpec("get", "/map/grid.png", "The bare occupancy grid, one pixel per cell, north up.", None,
+              errors=(404,), media="image/png", tags=("world",)),
     RouteSpec("get", "/sim/obstacles", "Sim only: the box obstacles.", s.ObstaclesResponse, errors=(404,),
               tags=("sim",)),
     RouteSpec("post", "/sim/obstacles", "Sim only: add a box obstacle.", s.ObstacleOut, 201, body=s.ObstacleRequest,
@@ -113,8 +122,8 @@ def _to_oas30(schema: Any) -> Any:
 
 
 def _parameters(spec: RouteSpec) -> list[dict[str, Any]]:
-    params = [{"name": part[1:-1], "in": "path", "required": True, "schema": {"type": "string"}}
-              for part in spec.path.split("/") if part.startswith("{")]
+    params = [{"name": name, "in": "path", "required": True, "schema": {"type": "string"}}
+              for name in re.findall(r"\{(\w+)\}", spec.path)]
     if spec.query is not None:
         for name, info in spec.query.model_fields.items():
             kind = "string" if info.annotation in (str, str | None) else "number"

@@ -117,6 +117,9 @@ class HealthResponse(BaseModel):
     version: str
     backend_health: BackendHealthOut
     navigation: bool = Field(description="whether the navigator is running")
+    voice: Literal["espeak-ng", "text-only"] = Field(
+        "text-only", description="espeak-ng: /speech is rendered to audio (GET /speech/{clip_id}.wav); "
+                                 "text-only: no audio from the server")
 
 
 class LocationOut(BaseModel):
@@ -226,6 +229,7 @@ class SpeechResponse(BaseModel):
     text: str
     voice_pitch: float
     duration_s: float
+    audio_url: Optional[str] = Field(None, description="the utterance's WAV (sim with espeak-ng), else null")
 
 
 class MapResponse(BaseModel):
@@ -251,3 +255,28 @@ class ObstaclesResponse(BaseModel):
 class DeletedResponse(BaseModel):
     deleted: bool
     id: str
+
+
+# --- speech audio and the plain map image (server/routes/media.py) ----------------------
+class SpeechRecentQuery(BaseModel):
+    """GET /speech/recent?after=ID: utterances with an id above ID."""
+
+    model_config = ConfigDict(extra="forbid", strict=False)
+    after: int = Field(0, ge=0, le=2**53, description="only utterances with a larger id")
+
+
+class UtteranceOut(BaseModel):
+    id: int
+    text: str
+    voice_pitch: float = Field(description="NAOqi pitchShift it was said with")
+    espeak_pitch: Optional[int] = Field(description="espeak-ng -p (0-99), null when text-only")
+    duration_s: float = Field(description="the robot's estimate, robot seconds")
+    start: float = Field(description="robot time the robot started saying it")
+    audio_url: Optional[str]
+    ready: bool = Field(description="the audio is rendered")
+    audio_duration_s: Optional[float]
+
+
+class SpeechRecentResponse(BaseModel):
+    voice: Literal["espeak-ng", "text-only"]
+    utterances: list[UtteranceOut]

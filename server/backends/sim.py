@@ -13,6 +13,7 @@ from robot_sim.motion import MoveLimits
 from robot_sim.sensors import Scan
 from robot_sim.sim import PepperSim, SimFault
 from robot_sim.speech import SpeechEvent
+from robot_sim.voice import EspeakVoice
 from server.backends.base import (BackendHealth, BackendUnavailable, LaserScan, MoveConfig, Pose2D,
                                   RobotBackend, Velocity2D)
 from server.navigation.map_io import OccupancyGrid, load_map
@@ -39,7 +40,7 @@ class SimBackend(RobotBackend):
 
     def __init__(self, map_yaml: str | Path | None = None, start: Pose2D | None = None,
                  time_scale: float = 1.0, odom_noise: Any = None, scan_source: str = "laser",
-                 grid: OccupancyGrid | None = None, **sim_options: Any):
+                 grid: OccupancyGrid | None = None, voice: EspeakVoice | None = None, **sim_options: Any):
         if scan_source not in ("laser", "depth"):
             raise ValueError(f"scan_source must be 'laser' or 'depth', got {scan_source!r}")
         if grid is None:
@@ -49,6 +50,16 @@ class SimBackend(RobotBackend):
         self.grid = grid
         self.scan_source = scan_source
         start = start or Pose2D()
+        # the voice (espeak-ng audio when installed, else text-only) hears every say()
+        self.voice = voice if voice is not None else EspeakVoice()
+        user_hook = sim_options.pop("speech_hook", None)
+
+        def _speech_hook(ev: SpeechEvent) -> None:
+            self.voice.on_speech(ev)
+            if user_hook is not None:
+                user_hook(ev)
+
+        sim_options["speech_hook"] = _speech_hook
         self.sim = PepperSim(grid.occupied | grid.unknown, grid.resolution, tuple(grid.origin),
                              start=(start.x, start.y, start.theta), time_scale=time_scale,
                              odom_noise=_odom_noise(odom_noise), **sim_options)
@@ -64,6 +75,7 @@ class SimBackend(RobotBackend):
 
     def shutdown(self) -> None:
         self.sim.shutdown()
+        self.voice.shutdown()
 
     def health(self) -> BackendHealth:
         h = self.sim.health()

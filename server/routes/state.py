@@ -4,6 +4,7 @@ from __future__ import annotations
 from flask import Blueprint
 
 from server.routes import PREFIX, answer, parse_body, runtime
+from server.routes.media import audio_url_of_last_say
 from server.schemas import EmptyRequest, PolitenessRequest, SpeechRequest, SpeechResponse, StateResponse
 
 bp = Blueprint("state", __name__, url_prefix=PREFIX)
@@ -32,4 +33,5 @@ def speech():
     rt = runtime()
     pitch = rt.state.voice_pitch
     duration = rt.backend.say(body.text, pitch)
-    return answer(SpeechResponse, {"text": body.text, "voice_pitch": pitch, "duration_s": float(duration)})
+    return answer(SpeechResponse, {"text": body.text, "voice_pitch": pitch, "duration_s": float(duration),
+                                   "audio_url": audio_url_of_last_say(rt.backend)})

@@ -22,7 +22,13 @@ def health():
         status, reason = "error", f"backend status {status!r}: {reason or 'no reason given'}"
     return answer(HealthResponse, {
         "status": "ok" if status == "ok" else "degraded", "backend": rt.backend.name, "version": VERSION,
-        "backend_health": {"status": status, "reason": reason}, "navigation": rt.navigator is not None})
+        "backend_health": {"status": status, "reason": reason}, "navigation": rt.navigator is not None,
+        "voice": _voice_mode(rt.backend)})
+
+
+def _voice_mode(backend) -> str:
+    voice = getattr(backend, "voice", None)
+    return getattr(voice, "mode", "text-only")
 
 
 @bp.get("/openapi.json")
