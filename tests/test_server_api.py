@@ -277,3 +277,32 @@ def test_a_failed_robot_is_503_and_unhealthy(tmp_path):
             e = err(c.post(API + path, json=body), 503, "robot_unavailable")
             assert "motor board" in e["message"]
         assert c.get(f"{API}/robot").status_code in (200, 503)
+
+
+def _first_still(backend, timeout_robot_s: float = 3.0) -> float:
+    """Robot time at which the base first reports zero velocity (polled from the sim)."""
+    t_end = backend.time() + timeout_robot_s
+    while backend.time() < t_end:
+        v = backend.get_robot_velocity()
+        if max(abs(v.vx), abs(v.vy), abs(v.wz)) < 1e-3:
+            return backend.time()
+        time.sleep(0.002)
+    return math.inf
+
+
+def test_deadman_and_stop_in_robot_time(tmp_path):
+    """At the real pace (time-scale 1): the dead-man stops the base about deadman_s of robot time
+    after the last command, and POST /motion/stop leaves it stationary within 100 ms."""
+    with in_process_app(tmp_path, time_scale=1.0, navigation=False) as app1:
+        c, backend = app1.test_client(), app1.extensions["polinav"].backend
+        c.post(f"{API}/motion/move_toward", json={"vx": 0.0, "vy": 0.0, "wz": 0.8})
+        t_cmd = backend.time()
+        time.sleep(0.1)
+        assert abs(backend.get_robot_velocity().wz) > 0.05      # it turns
+        t_still = _first_still(backend)
+        assert 0.5 - 0.05 <= t_still - t_cmd <= 0.5 + 0.1 + 0.05, t_still - t_cmd  # robot seconds
+        c.post(f"{API}/motion/move_toward", json={"vx": 0.0, "vy": 0.0, "wz": 0.8})
+        time.sleep(0.2)
+        t_stop = backend.time()
+        c.post(f"{API}/motion/stop")
+        assert _first_still(backend) - t_stop <= 0.1 + 0.02
