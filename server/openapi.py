@@ -82,6 +82,8 @@ ROUTES: tuple[RouteSpec, ...] = (
     RouteSpec("delete", "/sim/obstacles/{box_id}", "Sim only: remove a box obstacle.", s.DeletedResponse,
               errors=(404,), tags=("sim",)),
 )
+# routes that never touch the robot; every other one may answer 503 robot_unavailable
+NO_BACKEND = frozenset({"/health", "/openapi.json", "/locations", "/locations/{loc_id}", "/map"})
 _ERROR_TEXT = {400: "Invalid request (the error names the field).", 401: "Missing or wrong bearer token.",
                404: "Not found.", 409: "Conflict (e.g. no path).", 413: "Body too large.",
                415: "Body is not JSON.", 503: "Robot or navigation unavailable."}
@@ -144,7 +146,9 @@ def build_openapi(token: bool = False) -> dict[str, Any]:
                                           if spec.media != "application/json" else {"type": "object"}}}
         responses: dict[str, Any] = {str(spec.status): ok}
         err = {"content": {"application/json": {"schema": {"$ref": REF.format(model="ErrorResponse")}}}}
-        for code in sorted(set(spec.errors) | ({401} if token and spec.path != "/health" else set())):
+        codes = set(spec.errors) | ({401} if token and spec.path != "/health" else set())
+        codes |= set() if spec.path in NO_BACKEND else {503}
+        for code in sorted(codes):
             responses[str(code)] = {"description": _ERROR_TEXT.get(code, "Error."), **err}
         op: dict[str, Any] = {"summary": spec.summary, "operationId": f"{spec.method}_{spec.path}".replace("/", "_")
                               .replace("{", "").replace("}", "").replace(".", "_"),
