@@ -6,6 +6,7 @@ curves (numpy.interp) to LED colour, head pitch, voice pitch and navigation spee
 the robot at once, as in Bothe et al. 2018 (Fig. 3)."""
 from __future__ import annotations
 
+import logging
 import threading
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -14,9 +15,10 @@ from typing import Any
 import numpy as np
 import yaml
 
-from server.backends.base import RobotBackend
+from server.backends.base import BackendUnavailable, RobotBackend
 from server.config import ConfigError
 
+log = logging.getLogger("polinav.state")
 HEAD_PITCH_LIMITS = (-0.706858, 0.637045)  # Pepper HeadPitch (rad)
 SPEED_LIMITS = (0.1, 0.55)                 # navigation MaxVelXY (m/s)
 VOICE_LIMITS = (0.5, 4.0)                  # ALTextToSpeech pitchShift
@@ -123,6 +125,7 @@ class StateManager:
     last_dop: int | None = None
     turns: int = 0
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    _bad_groups: set[str] = field(default_factory=set, repr=False)
 
     def snapshot(self) -> dict[str, Any]:
         with self._lock:
@@ -156,7 +159,14 @@ class StateManager:
         act = self.snapshot()["actuators"]
         m = self.model
         for group in m.led_groups:
-            self.backend.fade_rgb(group, tuple(act["led_rgb"]), m.led_fade_s)
+            try:
+                self.backend.fade_rgb(group, tuple(act["led_rgb"]), m.led_fade_s)
+            except BackendUnavailable:
+                raise
+            except Exception as exc:  # a group this robot does not have: skip it, say so once
+                if group not in self._bad_groups:
+                    self._bad_groups.add(group)
+                    log.warning("LED group %r from behaviour.yaml cannot be set on this robot: %s", group, exc)
         self.backend.set_angles(["HeadPitch"], [act["head_pitch"]], m.head_speed_fraction)
         config = self.backend.get_move_config()
         self.backend.set_move_config(replace(config, max_vel_xy=act["max_vel_xy"]))

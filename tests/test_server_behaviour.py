@@ -99,3 +99,15 @@ def test_behaviour_plot_is_a_png(tmp_path):
     assert done.returncode == 0, done.stderr
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 20_000
+
+
+def test_an_led_group_the_robot_lacks_is_skipped_not_fatal(tmp_path):
+    """A behaviour.yaml naming an LED group this robot does not have still drives the rest."""
+    from tests.support.live_server import in_process_app
+
+    path = _write(tmp_path, lambda d: d.update(led_groups=["NoSuchLeds", "FaceLeds"]))
+    with in_process_app(tmp_path / "world", behaviour_path=path, navigation=False) as app:
+        c = app.test_client()
+        r = c.post("/api/v1/state/politeness", json={"dop": 1})
+        assert r.status_code == 200, r.get_data(as_text=True)
+        assert r.get_json()["actuators"]["head_pitch"] < 0
