@@ -86,6 +86,12 @@ def test_robot_killed_mid_motion_then_back(tmp_path):
             backend.shutdown()
 
 
+def _state(pid: int, tid: str) -> str:
+    """A thread's scheduler state from /proc ("T" = stopped)."""
+    with open(f"/proc/{pid}/task/{tid}/stat") as f:
+        return f.read().rsplit(")", 1)[1].split()[0]
+
+
 def test_frozen_robot_counts_as_lost_and_heals_when_it_resumes(tmp_path):
     """SIGSTOP: TCP stays up but nothing answers (a hung NAOqi, a Wi-Fi black hole)."""
     proc = FakeRobotProcess(map_yaml=room_map(tmp_path), start=(-0.5, 0.0, 0.0), time_scale=SCALE)
@@ -95,7 +101,10 @@ def test_frozen_robot_counts_as_lost_and_heals_when_it_resumes(tmp_path):
         backend.start()
         try:
             os.kill(proc.proc.pid, signal.SIGSTOP)
-            try:
+            try:  # signal delivery is asynchronous: wait until every thread of the robot is stopped
+                pid = proc.proc.pid
+                wait_until(lambda: all(_state(pid, t) == "T" for t in os.listdir(f"/proc/{pid}/task")),
+                           what="the robot process to stop")
                 for _ in range(3):
                     with pytest.raises(BackendUnavailable, match="did not answer ALMotion.getRobotPosition"):
                         backend.get_robot_position()
@@ -109,3 +118,17 @@ def test_frozen_robot_counts_as_lost_and_heals_when_it_resumes(tmp_path):
             assert backend.get_robot_position().x == pytest.approx(-0.5, abs=0.01)
         finally:
             backend.shutdown()
+
+
+def test_server_refuses_to_start_without_its_robot_in_one_sentence():
+    import subprocess
+    import sys
+
+    from tests.support.live_server import ROOT
+
+    url = f"tcp://127.0.0.1:{free_port()}"
+    out = subprocess.run([sys.executable, "-m", "server", "--port", str(free_port()), "--backend", "naoqi",
+                          "--robot-url", url], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 2
+    assert f"cannot reach the robot at {url}" in out.stderr and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1, out.stderr

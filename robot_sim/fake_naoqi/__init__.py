@@ -27,6 +27,7 @@ class FakeNaoqiRobot:
         self._objects: list[Any] = []
 
     def listen(self, url: str) -> str:
+        qi.logging.setFilters("-qi.path.sdklayout")  # "No Application was created": harmless noise
         self.session = qi.Session()
         self.session.listenStandalone(url)
         for cls in SERVICES:

@@ -113,6 +113,7 @@ class NaoqiBackend(RobotBackend):
     def _connect(self) -> None:
         import qi  # the backend is importable (and make_backend lazy) without qi installed
 
+        qi.logging.setFilters("-qi.path.sdklayout")  # "No Application was created": harmless noise
         session = qi.Session()
         try:
             session.connect(self.robot_url, _async=True).value(int(self._connect_timeout * 1000))
