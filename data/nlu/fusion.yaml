@@ -6,3 +6,5 @@ low_confidence: 0.5     # both calibrated confidences below this -> OutOfScope
 slot_preference: [snips, rnn]
 # the NLU understands English: text whose letters are mostly outside the Latin alphabet is OutOfScope
 min_latin_letter_share: 0.5
+# longer input is OutOfScope: nobody asks a guide robot for something in 500+ characters
+max_chars: 500

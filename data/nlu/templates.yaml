@@ -7,7 +7,8 @@
 # * acts.<Act>.vps: request verb phrases that get every wrapper; acts.<Act>.phrases: complete
 #   sentences by politeness class ("na" = no politeness label). {room} / {direction} are slots.
 # * per act: vp_fills / phrase_fills = slot-value draws per template (default copies_per_template),
-#   wrapper_fraction = share of wrappers sampled per phrase, noisy_fraction = noisy copies per clean.
+#   wrapper_fraction = share of wrappers sampled per phrase, noisy_fraction = noisy copies per clean,
+#   every_surface = templates filled with every slot word (bare answers), fixed = [text, value, politeness].
 # * noise: fillers, text-speak and typo rates applied to copies of the clean sentences.
 seed: 20181105
 copies_per_template: 3      # surface-form samples per (template, slot value)
@@ -83,6 +84,7 @@ acts:
     vp_fills: 1
     phrase_fills: 4
     slot: room
+    every_surface: ["{room}", "{room} please"]   # (neutral) every slot word, bare
     vps: ["take me to {room}", "show me {room}", "bring me to {room}", "lead me to {room}",
           "guide me to {room}", "walk me to {room}", "go to {room}", "get me to {room}",
           "accompany me to {room}", "point me to {room}", "show me the way to {room}",

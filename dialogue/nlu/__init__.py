@@ -4,8 +4,8 @@
 RNN and Snips NLU, both trained on the scenario dataset, fused by calibrated confidence (see
 dialogue/nlu/fusion.py for the rule). The models are loaded once, lazily, under a lock, from
 models/checkpoints/nlu (override: POLINAV_NLU_DIR); `python -m models.nlu.train` rebuilds them.
-Any string is accepted: empty, very long, emoji, other scripts and control characters give a valid
-result (OutOfScope); a non-string raises TypeError.
+Any string is accepted: empty, very long (> max_chars in data/nlu/fusion.yaml), emoji, other scripts
+and control characters give a valid result (OutOfScope); a non-string raises TypeError.
 """
 from __future__ import annotations
 
@@ -59,7 +59,7 @@ class NLU:
         if not isinstance(text, str):
             raise TypeError(f"understand() needs a str, got {type(text).__name__}")
         clean = "".join(" " if unicodedata.category(c)[0] in "CZ" else c for c in text)
-        if not self._english_enough(clean):
+        if len(clean.strip()) > self.config.max_chars or not self._english_enough(clean):
             oos = SourceResult("OutOfScope", {}, 1.0, {"OutOfScope": 1.0})
             rnn_res = snips_res = oos
         else:

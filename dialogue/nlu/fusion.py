@@ -36,12 +36,14 @@ class FusionConfig:
     low_confidence: float = 0.5
     slot_preference: tuple[str, ...] = ("snips", "rnn")
     min_latin_letter_share: float = 0.5
+    max_chars: int = 500
 
     @classmethod
     def load(cls, path: Path = FUSION_CONFIG) -> "FusionConfig":
         with Path(path).open(encoding="utf-8") as fh:
             raw = yaml.safe_load(fh) or {}
-        cfg = cls(**{k: raw[k] for k in ("low_confidence", "min_latin_letter_share") if k in raw})
+        cfg = cls(**{k: raw[k] for k in ("low_confidence", "min_latin_letter_share", "max_chars")
+                     if k in raw})
         if "slot_preference" in raw:
             cfg.slot_preference = tuple(raw["slot_preference"])
         return cfg

@@ -75,6 +75,8 @@ def to_snips_dataset(examples: list[Example], max_per_act: int, seed: int) -> di
             by_act[ex.act].append(chunks)
     intents = {}
     for act, utts in by_act.items():
+        if not utts:
+            continue  # snips' data augmentation cannot cope with an intent without utterances
         if len(utts) > max_per_act:
             utts = rng.sample(utts, max_per_act)
         intents[act] = {"utterances": [{"data": u} for u in utts]}

@@ -142,6 +142,11 @@ class _Generator:
                         other = self.rng.choice(self.entities["other_place"])
                     text = self._wrap(kind, template, self._fill(vp, slot, surface, other))
                     yield Grouped(Example(normalise(text), act, slots, pol), group)
+            for template in act_spec.get("every_surface", []) or []:
+                for value in sorted(values):  # bare slot words must all be known: "retail", "the clinic"
+                    for surface in values[value]:
+                        yield Grouped(Example(self._fill(template, slot, surface), act, {slot: value}, 0),
+                                      f"es:{template}:{value}")
             for text, value, pol in act_spec.get("fixed", []) or []:
                 yield Grouped(Example(normalise(str(text)), act, {slot: str(value)}, int(pol)),
                               f"fx:{text}")
