@@ -134,8 +134,9 @@ def _parameters(spec: RouteSpec) -> list[dict[str, Any]]:
     return params
 
 
-def build_openapi(token: bool = False) -> dict[str, Any]:
-    """The whole document; with `token` every route but /health declares bearer auth."""
+def build_openapi(token: bool = False, location_ids: list[str] | None = None) -> dict[str, Any]:
+    """The whole document; with `token` every route but /health declares bearer auth.
+    `location_ids` (the loaded locations) become examples, so API fuzzers reach real places."""
     paths: dict[str, Any] = {}
     for spec in ROUTES:
         ok: dict[str, Any] = {"description": spec.summary}
@@ -154,6 +155,9 @@ def build_openapi(token: bool = False) -> dict[str, Any]:
                               .replace("{", "").replace("}", "").replace(".", "_"),
                               "tags": list(spec.tags), "responses": responses}
         params = _parameters(spec)
+        for param in params if location_ids else ():
+            if param["name"] in ("loc_id", "location_id"):
+                param["example"] = location_ids[0]
         if params:
             op["parameters"] = params
         if spec.body is not None:
@@ -170,6 +174,8 @@ def build_openapi(token: bool = False) -> dict[str, Any]:
         "servers": [{"url": "/api/v1"}], "paths": paths,
         "components": {"schemas": _to_oas30(_schemas())},
     }
+    if location_ids:
+        doc["components"]["schemas"]["NavigationGoalRequest"]["example"] = {"location_id": location_ids[0]}
     if token:
         doc["components"]["securitySchemes"] = {"bearer": {"type": "http", "scheme": "bearer"}}
     return doc

@@ -34,4 +34,5 @@ def _voice_mode(backend) -> str:
 @bp.get("/openapi.json")
 def openapi():
     from server.openapi import build_openapi
-    return jsonify(build_openapi(token=runtime().config.token is not None))
+    rt = runtime()
+    return jsonify(build_openapi(token=rt.config.token is not None, location_ids=list(rt.locations.locations)))
