@@ -88,11 +88,13 @@ def plot(records: list[dict[str, Any]], out: Path, title: str | None = None) -> 
         axis.plot(x, s[key], "o", color="tab:blue", ms=3)
         axis.set_ylabel(label)
         axis.grid(alpha=0.3)
-    for xpos, location, event in s["arrivals"]:
+    for n, (xpos, location, event) in enumerate(s["arrivals"]):
+        colour = "tab:green" if event == "arrived" else "tab:red"
         for axis in axes[:4]:
-            axis.axvline(xpos, color="tab:green" if event == "arrived" else "tab:red", ls="--", lw=0.8)
-        ax.annotate(f"{event} {location}", (xpos, 1.02), xycoords=("data", "axes fraction"),
-                    fontsize=7, ha="center", rotation=0)
+            axis.axvline(xpos, color=colour, ls="--", lw=0.8)
+        label = location if event == "arrived" else f"{event} {location}"
+        ax.annotate(label, (xpos, 1.02 + 0.07 * (n % 2)), xycoords=("data", "axes fraction"),
+                    fontsize=7, ha="center", color=colour)
     axes[4].imshow(s["led"][np.newaxis, :, :], aspect="auto",
                    extent=(-0.5, len(x) - 0.5, 0, 1))
     axes[4].set_yticks([])

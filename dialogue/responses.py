@@ -57,6 +57,8 @@ class ResponseManager:
         text = string.Formatter().vformat(variants[index], (), slots)
         text = re.sub(r"\s+", " ", text).strip()
         text = re.sub(r"\s+([.,?!])", r"\1", text)
+        # a slot at the start of a sentence ("{next_name} next?") starts with a capital
+        text = re.sub(r"([.!?]\s+)([a-z])", lambda m: m.group(1) + m.group(2).upper(), text)
         return text[:1].upper() + text[1:]
 
     def render_all(self, acts: list[SystemAct], politeness: int) -> list[str]:

@@ -89,3 +89,12 @@ def test_bad_yaml_is_a_clear_error(tmp_path: Path) -> None:
     path.write_text("- just a list\n")
     with pytest.raises(ValueError, match="mapping"):
         ResponseManager(path)
+
+
+def test_sentences_start_with_a_capital() -> None:
+    act = SystemAct("FinishedOne", {"name": "retail department", "description": "shops.",
+                                    "next_name": "education department"})
+    rm = ResponseManager(seed=0)
+    for _ in range(6):
+        text = rm.render(act, -1)
+        assert all(s[0].isupper() for s in re.split(r"(?<=[.?!])\s+", text) if s), text
