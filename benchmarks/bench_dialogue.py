@@ -78,7 +78,7 @@ def bench_session() -> None:
             stop_wall.append(wall * 1000)
             stop_sim.append(wall * srv.time_scale * 1000)
         report("'stop' turn -> robot not moving (wall)", stop_wall)
-        report("'stop' turn -> robot not moving (sim, x20)", stop_sim)
+        report("'stop' turn -> robot not moving (in sim s at x20)", stop_sim)
         s.close()
 
 

@@ -166,6 +166,11 @@ class Session:
             if not self.connected and self.robot is not None:
                 self._on_server_up()                      # quick check: is it back already?
             self.dops.append(dop)
+            decision = self.flow.on_user(nlu, dop, politeness)
+            acts = decision.acts
+            stop_first = decision.command is not None and decision.command.op == "stop"
+            if stop_first:                                # "stop": nothing goes before it
+                acts = self._run(decision.command, acts)
             pre_acts: list[SystemAct] = []
             state = None
             if self.connected:
@@ -175,9 +180,7 @@ class Session:
                     pre_acts = self._lost(exc.message)
                 except ApiError:
                     pass
-            decision = self.flow.on_user(nlu, dop, politeness)
-            acts = decision.acts
-            if decision.command is not None:
+            if decision.command is not None and not stop_first:
                 acts = self._run(decision.command, acts)
             acts = pre_acts + acts
             wording = self.wording_class(politeness)
