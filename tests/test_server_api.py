@@ -292,7 +292,8 @@ def _first_still(backend, timeout_robot_s: float = 3.0) -> float:
 
 def test_deadman_and_stop_in_robot_time(tmp_path):
     """At the real pace (time-scale 1): the dead-man stops the base about deadman_s of robot time
-    after the last command, and POST /motion/stop leaves it stationary within 100 ms."""
+    after the last command, POST /motion/stop leaves it stationary within 100 ms, and a stop
+    cancels a running move_to well before its target."""
     with in_process_app(tmp_path, time_scale=1.0, navigation=False) as app1:
         c, backend = app1.test_client(), app1.extensions["polinav"].backend
         c.post(f"{API}/motion/move_toward", json={"vx": 0.0, "vy": 0.0, "wz": 0.8})
@@ -308,3 +309,14 @@ def test_deadman_and_stop_in_robot_time(tmp_path):
         t_stop = backend.time()
         c.post(f"{API}/motion/stop")
         assert _first_still(backend) - t_stop <= 0.1 + 0.15   # the 0.1 s stop + request handling
+
+        goal = c.post(f"{API}/motion/move_to", json={"x": 0.0, "y": 0.0, "theta": 3.0}).get_json()
+        time.sleep(0.5)                                       # a 3 rad turn takes > 3 s at 1 rad/s
+        assert c.post(f"{API}/motion/stop").get_json() == {"stopped": True}
+        g = c.get(f"{API}/navigation/goals/{goal['id']}").get_json()
+        assert g["status"] == "canceled" and "stop" in g["reason"]
+        _first_still(backend)
+        theta = backend.get_true_position().theta
+        assert abs(math.remainder(theta - goal["target"]["map_theta"], 2 * math.pi)) > 0.5  # stopped early
+        time.sleep(0.2)
+        assert abs(math.remainder(backend.get_true_position().theta - theta, 2 * math.pi)) < 0.01

@@ -117,20 +117,6 @@ def test_repeated_teleop_keeps_moving_and_stop_halts(srv):
     assert ang_diff(still["true_pose"]["theta"], before["theta"]) > 0.01  # it did turn
 
 
-def test_stop_halts_a_move_to_and_cancels_it(srv):
-    home(srv)
-    goal = srv.post("/motion/move_to", json={"x": 0.0, "y": 0.0, "theta": 3.0}).json()
-    wait_robot(srv, lambda s: s["moving"])
-    assert srv.post("/motion/stop").json() == {"stopped": True}
-    g = srv.get(f"/navigation/goals/{goal['id']}").json()
-    assert g["status"] == "canceled" and "stop" in g["reason"]
-    still = wait_robot(srv, lambda s: not s["moving"])
-    assert not still["moving"]
-    a = still["true_pose"]["theta"]
-    assert ang_diff(robot(srv)["true_pose"]["theta"], a) < 0.01
-    assert ang_diff(a, goal["target"]["map_theta"]) > 0.1  # stopped well before the target
-
-
 def test_politeness_reaches_the_robot_over_http(srv):
     srv.post("/state/reset")
     for dop in (1, 1, 0.5):
