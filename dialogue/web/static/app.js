@@ -12,6 +12,7 @@ const mapView = new MapView($("map"));
 const plot = new StatePlot($("plot"));
 const ui = {speechAfter: null, chatAfter: 0, live: null, clickMode: "goal", polling: false, audioQueue: [],
             playing: false, chatBusy: false};
+ui.map = mapView; ui.plot = plot;
 window.polinav = ui;              // for tests and the console
 
 async function api(method, path, body) {
