@@ -103,7 +103,7 @@ def test_stop_and_delete_cancel_navigation(client):
     g = client.post(f"{API}/navigation/goals", json={"location_id": "desk"}).get_json()
     client.post(f"{API}/motion/stop")
     assert client.get(f"{API}/navigation/goals/{g['id']}").get_json()["status"] == "canceled"
-    g = client.post(f"{API}/navigation/goals", json={"location_id": "hall"}).get_json()
+    g = client.post(f"{API}/navigation/goals", json={"x": 4.0, "y": 2.0}).get_json()  # far from here
     r = client.delete(f"{API}/navigation/goals/{g['id']}")
     assert r.status_code == 200 and r.get_json()["status"] == "canceled"
     assert client.get(f"{API}/robot").get_json()["mode"] == "idle"
