@@ -18,12 +18,12 @@ DEFAULT_SERVER = "http://127.0.0.1:5000/api/v1"
 
 
 def _loopback(host: str) -> bool:
-    if host == "localhost":
-        return True
+    """Every address `host` resolves to is a loopback one (a name that does not resolve is not)."""
     try:
-        return ipaddress.ip_address(host).is_loopback
-    except ValueError:
+        infos = socket.getaddrinfo(host, None)
+    except (socket.gaierror, UnicodeError):
         return False
+    return bool(infos) and all(ipaddress.ip_address(info[4][0].split("%")[0]).is_loopback for info in infos)
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
