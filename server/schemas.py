@@ -85,6 +85,8 @@ class SpeechRequest(Strict):
     def _not_blank(cls, text: str) -> str:
         if not text.strip():
             raise FieldError("'text' must not be blank.", "text")
+        if any(ord(ch) < 32 and ch not in "\t\n\r" or 0xD800 <= ord(ch) <= 0xDFFF for ch in text):
+            raise FieldError("'text' must not contain control characters or lone surrogates.", "text")
         return text
 
 

@@ -63,6 +63,8 @@ BAD_BODIES = [
     ("/speech", {"text": "   "}, "invalid_value", "text"),
     ("/speech", {"text": "x" * 501}, "out_of_range", "text"),
     ("/speech", {"text": 5}, "wrong_type", "text"),
+    ("/speech", {"text": "a\u0000b"}, "invalid_value", "text"),
+    ("/speech", {"text": "bell\u0007"}, "invalid_value", "text"),
     ("/navigation/goals", {}, "missing_field", "location_id"),
     ("/navigation/goals", {"x": 1.0}, "missing_field", "y"),
     ("/navigation/goals", {"location_id": "desk", "x": 1.0}, "invalid_value", "location_id"),
@@ -86,7 +88,10 @@ def test_non_finite_numbers_are_refused(client, raw):
     assert client.get(f"{API}/robot").get_json()["mode"] == "idle"  # nothing was commanded
 
 
-@pytest.mark.parametrize("raw", ['{"vx": 0.1,', "[1, 2]", '"text"', "\xff\xfe", "null"])
+@pytest.mark.parametrize("raw", ['{"vx": 0.1,', "[1, 2]", '"text"', "\xff\xfe", "null", "[" * 60000,
+                                 '{"vx": ' + "[" * 20000, '{"vx": 1' + "0" * 5000 + "}"],
+                         ids=["truncated", "array", "string", "not-utf8", "null", "deep-array", "deep-value",
+                              "huge-int"])
 def test_malformed_or_non_object_json(client, raw):
     err(client.post(f"{API}/motion/move_toward", data=raw.encode("latin-1"), content_type="application/json"), 400)
 

@@ -53,6 +53,8 @@ def parse_body(model: type[M]) -> M:
             data = json.loads(raw, parse_constant=_reject_constant)
         except UnicodeDecodeError:
             raise ApiError(400, "malformed_json", "The body is not UTF-8 text.") from None
+        except RecursionError:
+            raise ApiError(400, "malformed_json", "The body is nested too deeply.") from None
         except ValueError as exc:
             raise ApiError(400, "malformed_json", f"The body is not valid JSON: {exc}.") from None
     if not isinstance(data, dict):
