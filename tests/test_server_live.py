@@ -184,3 +184,38 @@ def test_port_in_use_is_reported(srv, world):
     out = run_cli("--port", str(srv.port), "--map", str(world[0]), "--locations", str(world[1]))
     assert out.returncode == 2 and f"cannot listen on 127.0.0.1:{srv.port}" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_concurrent_clients_never_get_a_5xx_and_stop_wins(srv):
+    """Four clients mixing teleop, move_to, navigation, stop and reads at once (waitress threads,
+    the dead-man, the navigator and the sim all running): no 5xx, and a final stop stops it."""
+    import random
+    import threading
+
+    calls = [("POST", "/motion/move_toward", {"vx": 0.3, "vy": 0.0, "wz": 0.5}),
+             ("POST", "/motion/move_to", {"x": 0.2, "y": 0.0, "theta": 0.3}),
+             ("POST", "/navigation/goals", {"location_id": "desk"}),
+             ("POST", "/navigation/goals", {"location_id": "closet"}),
+             ("POST", "/motion/stop", {}), ("POST", "/state/politeness", {"dop": -1}),
+             ("GET", "/robot", None), ("GET", "/navigation/goals/current", None), ("GET", "/robot/scan", None)]
+    statuses: list[int] = []
+
+    def client(seed: int) -> None:
+        rng = random.Random(seed)
+        with requests.Session() as http:
+            for _ in range(40):
+                method, path, body = rng.choice(calls)
+                r = http.request(method, f"{srv.url}{path}", json=body, timeout=30)
+                statuses.append(r.status_code)
+
+    threads = [threading.Thread(target=client, args=(i,)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(120)
+    assert len(statuses) == 160 and max(statuses) < 500, sorted(set(statuses))
+    assert srv.post("/motion/stop").json() == {"stopped": True}
+    end = wait_robot(srv, lambda s: not s["moving"] and s["mode"] == "idle")
+    assert end["mode"] == "idle" and not end["moving"]
+    srv.post("/state/reset")
+    assert "Traceback" not in srv.log_text()
