@@ -213,6 +213,15 @@ def test_polite_chat_request_takes_the_robot_to_retail(page, server):
     assert page.problems == []
 
 
+def test_new_visitor_resets_the_robot_state(page, server):
+    assert server.get("/state").json()["dop_sum"] != 0
+    page.click("#new-visitor")
+    page.wait_for_selector("text=robot state reset", timeout=15000)
+    assert _wait(lambda: server.get("/state").json()["dop_sum"] == 0, timeout=5)
+    assert _wait(lambda: page.evaluate("window.polinav.live.state.dop_sum") == 0, timeout=5)
+    assert page.problems == []
+
+
 def test_robot_server_down_is_shown(page, server):
     server.kill()
     try:
