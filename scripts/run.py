@@ -2,9 +2,10 @@
 
     python -m scripts.run [--port 5000] [--time-scale 1] [--server-arg ARG ...] [chat options]
 
-Starts `python -m server` (loopback only), waits for GET /health, says where it is, opens the
-chat (`python -m dialogue --server URL`, any further options go to the chat), and stops the
-server when the chat ends, also on Ctrl-C. If the port is taken it says so and uses a free one.
+Starts `python -m server` (loopback only), waits for GET /health, starts the operator's web
+page (`python -m dialogue.web`, unless --no-web) and prints its address, opens the chat
+(`python -m dialogue --server URL`, any further options go to the chat), and stops both when the
+chat ends, also on Ctrl-C. If a port is taken it says so and uses a free one.
 """
 from __future__ import annotations
 
@@ -54,6 +55,32 @@ def wait_health(url: str, proc: subprocess.Popen, timeout_s: float) -> bool:
     return False
 
 
+def pick_port(wanted: int, what: str) -> int:
+    if port_free(wanted):
+        return wanted
+    port = free_port()
+    print(f"Port {wanted} on {HOST} is taken (another {what}?); using port {port} instead.")
+    return port
+
+
+def start_web(server_url: str, port: int, log) -> subprocess.Popen | None:
+    """The operator page; it loads the dialogue models, so it is ready a few seconds later."""
+    cmd = [sys.executable, "-m", "dialogue.web", "--server", server_url, "--host", HOST, "--port", str(port)]
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
+                            env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    deadline = time.monotonic() + 60.0
+    while time.monotonic() < deadline and proc.poll() is None:
+        try:
+            if requests.get(f"http://{HOST}:{port}/web/config", timeout=1.0).ok:
+                return proc
+        except requests.RequestException:
+            pass
+        time.sleep(0.3)
+    print(f"The operator page did not start (log {log.name}); the chat works without it.")
+    stop(proc)
+    return None
+
+
 def stop(proc: subprocess.Popen) -> None:
     if proc.poll() is None:
         proc.send_signal(signal.SIGTERM)
@@ -70,11 +97,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--time-scale", type=float, default=1.0)
     p.add_argument("--startup-timeout", type=float, default=120.0, help="wall seconds to wait for the server")
     p.add_argument("--server-arg", action="append", default=[], help="extra option for python -m server")
+    p.add_argument("--web-port", type=int, default=8000, help="port of the operator's web page")
+    p.add_argument("--no-web", action="store_true", help="do not start the operator's web page")
     args, chat_args = p.parse_known_args(argv)
-    port = args.port
-    if not port_free(port):
-        port = free_port()
-        print(f"Port {args.port} on {HOST} is taken (another server?); using port {port} instead.")
+    port = pick_port(args.port, "server")
     url = f"http://{HOST}:{port}/api/v1"
     log = tempfile.NamedTemporaryFile(prefix="polinav-server-", suffix=".log", delete=False)
     cmd = [sys.executable, "-m", "server", "--host", HOST, "--port", str(port),
@@ -82,6 +108,7 @@ def main(argv: list[str] | None = None) -> int:
     print(f"Starting the robot server on the simulated Pepper: {' '.join(cmd[1:])}")
     proc = subprocess.Popen(cmd, cwd=ROOT, stdout=log, stderr=subprocess.STDOUT,
                             env={**os.environ, "PYTHONUNBUFFERED": "1"})
+    web: subprocess.Popen | None = None
     try:
         if not wait_health(url, proc, args.startup_timeout):
             log.flush()
@@ -89,11 +116,18 @@ def main(argv: list[str] | None = None) -> int:
             print(f"The server did not come up (log {log.name}):\n{tail}", file=sys.stderr)
             return 1
         print(f"Robot server ready at {url} (map: {url}/map.png, server log: {log.name}).")
+        if not args.no_web:
+            web_port = pick_port(args.web_port, "web page")
+            web = start_web(url, web_port, log)
+            if web is not None:
+                print(f"Operator page: http://{HOST}:{web_port}/  (map, robot state, chat, stop and teleop)")
         chat = subprocess.run([sys.executable, "-m", "dialogue", "--server", url, *chat_args], cwd=ROOT)
         return chat.returncode
     except KeyboardInterrupt:
         return 130
     finally:
+        if web is not None:
+            stop(web)
         stop(proc)
         print("Robot server stopped.")
 
