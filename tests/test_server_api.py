@@ -297,8 +297,8 @@ def _first_still(backend, timeout_robot_s: float = 3.0) -> float:
 
 def test_deadman_and_stop_in_robot_time(tmp_path):
     """At the real pace (time-scale 1): the dead-man stops the base about deadman_s of robot time
-    after the last command, POST /motion/stop leaves it stationary within 100 ms, and a stop
-    cancels a running move_to well before its target."""
+    after the last command but not while commands keep coming, POST /motion/stop leaves it
+    stationary within 100 ms, and a stop cancels a running move_to well before its target."""
     with in_process_app(tmp_path, time_scale=1.0, navigation=False) as app1:
         c, backend = app1.test_client(), app1.extensions["polinav"].backend
         c.post(f"{API}/motion/move_toward", json={"vx": 0.0, "vy": 0.0, "wz": 0.8})
@@ -309,8 +309,13 @@ def test_deadman_and_stop_in_robot_time(tmp_path):
         # robot seconds: not before the dead-man, and not much after it plus the 0.1 s stop
         # (the slack covers this test's own polling on a loaded machine)
         assert 0.5 - 0.05 <= t_still - t_cmd <= 0.5 + 0.1 + 0.25, t_still - t_cmd
-        c.post(f"{API}/motion/move_toward", json={"vx": 0.0, "vy": 0.0, "wz": 0.8})
-        time.sleep(0.2)
+        t0 = backend.time()
+        while backend.time() - t0 < 1.5:   # a held key: commands every 0.1 s keep it going past 0.5 s
+            c.post(f"{API}/motion/move_toward", json={"vx": 0.0, "vy": 0.0, "wz": 0.8})
+            time.sleep(0.1)
+            if backend.time() - t0 > 0.3:
+                assert abs(backend.get_robot_velocity().wz) > 0.3
+                assert c.get(f"{API}/robot").get_json()["mode"] == "teleop"
         t_stop = backend.time()
         c.post(f"{API}/motion/stop")
         assert _first_still(backend) - t_stop <= 0.1 + 0.15   # the 0.1 s stop + request handling

@@ -94,7 +94,6 @@ def test_teleop_stops_by_itself_after_the_deadman(srv):
     before = robot(srv)["true_pose"]
     r = srv.post("/motion/move_toward", json={"vx": 0.5, "vy": 0.0, "wz": 0.0}).json()
     assert r == {"accepted": True, "deadman_s": 0.5}
-    assert wait_robot(srv, lambda s: s["moving"])["moving"]
     stopped = wait_robot(srv, lambda s: s["mode"] == "idle" and not s["moving"])
     assert stopped["mode"] == "idle" and not stopped["moving"]
     travelled = math.hypot(stopped["true_pose"]["x"] - before["x"], stopped["true_pose"]["y"] - before["y"])
@@ -102,19 +101,6 @@ def test_teleop_stops_by_itself_after_the_deadman(srv):
     assert 0.0 < travelled < 0.25, travelled
     later = robot(srv)["true_pose"]
     assert math.hypot(later["x"] - stopped["true_pose"]["x"], later["y"] - stopped["true_pose"]["y"]) < 0.005
-
-
-def test_repeated_teleop_keeps_moving_and_stop_halts(srv):
-    home(srv)
-    before = robot(srv)["true_pose"]
-    for _ in range(10):   # a held key: commands faster than the dead-man
-        assert srv.post("/motion/move_toward", json={"vx": 0.0, "vy": 0.0, "wz": 0.6}).status_code == 200
-        time.sleep(0.005)
-    assert robot(srv)["mode"] == "teleop"
-    assert srv.post("/motion/stop").json() == {"stopped": True}
-    still = wait_robot(srv, lambda s: not s["moving"])
-    assert still["mode"] == "idle" and not still["moving"]
-    assert ang_diff(still["true_pose"]["theta"], before["theta"]) > 0.01  # it did turn
 
 
 def test_politeness_reaches_the_robot_over_http(srv):
