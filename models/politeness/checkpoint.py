@@ -1,5 +1,6 @@
-"""The shipped checkpoint: weights + vocabulary + config in model.pt, and manifest.json with
-data hashes, seed, metrics and the discretisation thresholds (their ONE home)."""
+"""The shipped checkpoint: RNN weights + vocabulary + the linear head in model.pt, and
+manifest.json with data hashes, seed, metrics, the blend weight and the discretisation
+thresholds (their ONE home). `Predictor` is the shipped scorer built from them."""
 from __future__ import annotations
 
 import dataclasses
@@ -7,9 +8,11 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import torch
 
-from models.politeness.rnn import PolitenessRNN, RNNConfig, Vocab
+from models.politeness.head import LinearHead
+from models.politeness.rnn import PolitenessRNN, RNNConfig, Vocab, predict
 
 CKPT_DIR = Path(__file__).resolve().parents[1] / "checkpoints" / "politeness"
 DEFAULT_THRESHOLDS = (-1 / 3, 1 / 3)
@@ -30,23 +33,62 @@ class Thresholds:
         return 0
 
 
-def save(model: PolitenessRNN, vocab: Vocab, manifest: dict, directory: Path = CKPT_DIR) -> Path:
+@dataclass
+class Predictor:
+    """DoP = w * RNN + (1 - w) * head (w = `rnn_weight`; w = 1 is the RNN alone)."""
+    rnn: PolitenessRNN
+    vocab: Vocab
+    head: LinearHead | None
+    rnn_weight: float
+    thresholds: Thresholds
+    manifest: dict
+
+    def rnn_dop(self, texts: list[str]) -> np.ndarray:
+        return np.asarray(predict(self.rnn, self.vocab, texts), dtype=np.float64)
+
+    def head_dop(self, texts: list[str]) -> np.ndarray:
+        return self.head.dop(texts).astype(np.float64) if self.head else self.rnn_dop(texts)
+
+    def dop(self, texts: list[str]) -> np.ndarray:
+        w = self.rnn_weight if self.head else 1.0
+        d = w * self.rnn_dop(texts) if w > 0 else np.zeros(len(texts))
+        if w < 1:
+            d = d + (1 - w) * self.head_dop(texts)
+        return np.clip(d, -1.0, 1.0)
+
+
+def _half(t: torch.Tensor) -> torch.Tensor:
+    return t.half() if t.is_floating_point() else t
+
+
+def save(model: PolitenessRNN, vocab: Vocab, head: LinearHead | None, manifest: dict,
+         directory: Path = CKPT_DIR) -> Path:
     directory.mkdir(parents=True, exist_ok=True)
-    # fp16 halves the file; the scorer runs in fp32 (the rounding is far below the class margins)
-    state = {k: v.half() if v.is_floating_point() else v for k, v in model.state_dict().items()}
-    torch.save({"config": dataclasses.asdict(model.cfg), "vocab": vocab.itos, "state": state},
-               directory / "model.pt")
+    # fp16 halves the file; inference runs in fp32 (the rounding is far below the class margins)
+    blob = {"config": dataclasses.asdict(model.cfg), "vocab": vocab.itos,
+            "state": {k: _half(v) for k, v in model.state_dict().items()}}
+    if head is not None:
+        s = head.to_state()
+        blob["head"] = {"words": s["words"], "n_max": s["n_max"],
+                        **{k: _half(torch.tensor(s[k])) for k in ("idf", "coef", "intercept")}}
+    torch.save(blob, directory / "model.pt")
     (directory / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return directory / "model.pt"
 
 
-def load(directory: Path = CKPT_DIR) -> tuple[PolitenessRNN, Vocab, dict]:
+def load(directory: Path = CKPT_DIR) -> Predictor:
     blob = torch.load(directory / "model.pt", map_location="cpu", weights_only=True)
     model = PolitenessRNN(RNNConfig(**blob["config"]))
     model.load_state_dict({k: v.float() if v.is_floating_point() else v for k, v in blob["state"].items()})
     model.eval()
+    head = None
+    if "head" in blob:
+        h = blob["head"]
+        head = LinearHead.from_state({"words": h["words"], "n_max": h["n_max"],
+                                      **{k: h[k].float().numpy() for k in ("idf", "coef", "intercept")}})
     manifest = json.loads((directory / "manifest.json").read_text())
-    return model, Vocab(list(blob["vocab"])), manifest
+    return Predictor(model, Vocab(list(blob["vocab"])), head, float(manifest.get("rnn_weight", 1.0)),
+                     thresholds_of(manifest), manifest)
 
 
 def thresholds_of(manifest: dict) -> Thresholds:

@@ -9,13 +9,16 @@ import numpy as np
 
 from models.politeness.checkpoint import Thresholds
 from models.politeness.corpus import Request
+from models.politeness.head import LinearHead
 from models.politeness.fit import Encoded, FitConfig, predict_encoded, train
 from models.politeness.rnn import PolitenessRNN, RNNConfig, Vocab
 from models.politeness.scenario import Labelled
 
 SCENARIO_TARGET = 0.8  # class 1/-1 -> DoP +-0.8 (tanh output; corpus DoPs rarely pass 0.9)
 PRE = FitConfig(epochs=8)
-FINE = FitConfig(epochs=2, lr=1.5e-3)
+FINE = FitConfig(epochs=4, lr=3e-3, mix_weight=1.0, l2sp=1e-3)
+MAX_SCENARIO = 3000  # the templated train split is redundant: a sample fine-tunes as well, faster
+DEFAULT_RNN_WEIGHT = 0.5  # used when there is no held-out split to choose it on
 
 
 @dataclass
@@ -41,7 +44,7 @@ def surface_variants(examples: list[Labelled], seed: int, fraction: float = 0.3)
 
 def build(corpus: list[Request], scen: list[Labelled], seed: int = 13, use_strategies: bool = True,
           pre: FitConfig = PRE, fine: FitConfig = FINE, progress: bool = True,
-          max_scenario: int | None = None) -> Built:
+          max_scenario: int | None = MAX_SCENARIO) -> Built:
     """Pre-train on `corpus` (if any), then fine-tune on `scen` (if any) rehearsing the corpus."""
     rng = random.Random(seed)
     scen = list(scen) + surface_variants(scen, seed)
@@ -58,7 +61,7 @@ def build(corpus: list[Request], scen: list[Labelled], seed: int = 13, use_strat
         return Built(pretrained, pretrained, vocab)
     sc = Encoded.of(vocab, [e.text for e in scen], [SCENARIO_TARGET * e.label for e in scen])
     if pretrained is None:  # no corpus: the scenario alone, from scratch
-        model = train(sc, cfg, FitConfig(**{**pre.__dict__, "epochs": 6, "seed": seed}),
+        model = train(sc, cfg, FitConfig(**{**pre.__dict__, "epochs": min(pre.epochs, 6), "seed": seed}),
                       desc="train (scenario only)", progress=progress)
     else:
         model = train(sc, cfg, FitConfig(**{**fine.__dict__, "seed": seed}), init=pretrained, rehearse=corp,
@@ -66,8 +69,40 @@ def build(corpus: list[Request], scen: list[Labelled], seed: int = 13, use_strat
     return Built(model, pretrained, vocab)
 
 
+def head_data(corpus: list[Request], scen: list[Labelled]) -> tuple[list[str], list[int]]:
+    """Scenario labels plus the corpus in three classes (top quartile 1, bottom -1, middle 0)."""
+    texts, labels = [e.text for e in scen], [e.label for e in scen]
+    if corpus:
+        s = np.array([r.score for r in corpus])
+        q1, q3 = np.percentile(s, [25, 75])
+        texts += [r.text for r in corpus]
+        labels += [1 if x >= q3 else -1 if x <= q1 else 0 for x in s]
+    return texts, labels
+
+
+def fit_head(corpus: list[Request], scen: list[Labelled], seed: int = 13) -> LinearHead:
+    texts, labels = head_data(corpus, list(scen) + surface_variants(scen, seed))
+    return LinearHead.fit(texts, labels, seed=seed)
+
+
 def dops(model: PolitenessRNN, vocab: Vocab, texts: list[str]) -> np.ndarray:
     return predict_encoded(model, Encoded.of(vocab, texts, [0.0] * len(texts)))
+
+
+def choose_blend(rnn: np.ndarray, head: np.ndarray, labels: np.ndarray) -> tuple[float, Thresholds, float]:
+    """(RNN weight, thresholds, accuracy) with the best 3-class accuracy; ties -> more RNN."""
+    best = (-1.0, 0.0, Thresholds())
+    for w in (0.0, 0.1, 0.25, 0.5, 0.75, 1.0):
+        d = w * rnn + (1 - w) * head
+        t = choose_thresholds(d, labels)
+        acc = accuracy(d, labels, t)
+        if (acc, w) > (best[0], best[1]):
+            best = (acc, w, t)
+    return best[1], best[2], best[0]
+
+
+def accuracy(d: np.ndarray, labels: np.ndarray, t: Thresholds) -> float:
+    return float(np.mean([t.classify(float(x)) == y for x, y in zip(d, labels)])) if len(d) else 0.0
 
 
 def choose_thresholds(d: np.ndarray, labels: np.ndarray) -> Thresholds:
@@ -78,7 +113,7 @@ def choose_thresholds(d: np.ndarray, labels: np.ndarray) -> Thresholds:
     for lo in grid:
         for hi in grid[grid > lo]:
             t = Thresholds(float(lo), float(hi))
-            acc = float(np.mean([t.classify(x) == y for x, y in zip(d, labels)])) if len(d) else 0.0
+            acc = accuracy(d, labels, t)
             key = (round(acc, 6), -abs(lo + hi))
             if key > best_key:
                 best, best_key = t, key

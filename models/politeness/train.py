@@ -15,6 +15,7 @@ import numpy as np
 import torch
 
 from models.politeness import checkpoint, corpus, pipeline, scenario
+from models.politeness.fit import FitConfig
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -25,6 +26,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--out", type=Path, default=checkpoint.CKPT_DIR, help="checkpoint folder")
     ap.add_argument("--threads", type=int, default=1, help="torch CPU threads (the machine is shared)")
     ap.add_argument("--quiet", action="store_true", help="no progress bars")
+    ap.add_argument("--quick", action="store_true", help="one epoch on a small sample: checks the code, "
+                    "not a model to ship (use with --out)")
     return ap.parse_args(argv)
 
 
@@ -45,26 +48,35 @@ def main(argv: list[str] | None = None) -> int:
     if not reqs and not train_ex:
         print("error: no training data at all", file=sys.stderr)
         return 2
-    built = pipeline.build(reqs, train_ex, seed=args.seed, progress=not args.quiet)
+    if args.quick:
+        reqs, train_ex = reqs[:300], train_ex[:: max(1, len(train_ex) // 300)]
+    quick = {"pre": FitConfig(epochs=1), "fine": FitConfig(epochs=1)} if args.quick else {}
+    built = pipeline.build(reqs, train_ex, seed=args.seed, progress=not args.quiet, **quick)
+    print("fitting the linear head (n-grams + strategies)", flush=True)
+    head = pipeline.fit_head(reqs, train_ex, seed=args.seed)
     metrics: dict = {}
-    thr = checkpoint.Thresholds()
+    thr, weight = checkpoint.Thresholds(), pipeline.DEFAULT_RNN_WEIGHT
     if held:
-        d = pipeline.dops(built.model, built.vocab, [e.text for e in held])
-        gold = np.array([e.label for e in held])
-        thr = pipeline.choose_thresholds(d, gold)
-        default_acc = float(np.mean([checkpoint.Thresholds().classify(x) == y for x, y in zip(d, gold)]))
-        acc = float(np.mean([thr.classify(x) == y for x, y in zip(d, gold)]))
-        metrics["heldout_3class_accuracy"] = round(acc, 4)
-        metrics["heldout_3class_accuracy_default_thresholds"] = round(default_acc, 4)
-        metrics["heldout_size"] = len(held)
-        print(f"held-out scenario: {len(held)} utterances, 3-class accuracy {acc:.3f} with thresholds "
-              f"({thr.low:+.2f}, {thr.high:+.2f}); {default_acc:.3f} with the default (-1/3, +1/3)")
+        texts, gold = [e.text for e in held], np.array([e.label for e in held])
+        rnn_d = pipeline.dops(built.model, built.vocab, texts)
+        head_d = head.dop(texts)
+        weight, thr, acc = pipeline.choose_blend(rnn_d, head_d, gold)
+        default = pipeline.accuracy(pipeline.DEFAULT_RNN_WEIGHT * rnn_d + (1 - pipeline.DEFAULT_RNN_WEIGHT) * head_d,
+                                    gold, checkpoint.Thresholds())
+        metrics.update(heldout_size=len(held), heldout_3class_accuracy=round(acc, 4),
+                       heldout_3class_accuracy_untuned=round(default, 4),
+                       heldout_rnn_alone=round(pipeline.accuracy(rnn_d, gold, pipeline.choose_thresholds(rnn_d, gold)), 4),
+                       heldout_head_alone=round(pipeline.accuracy(head_d, gold, pipeline.choose_thresholds(head_d, gold)), 4))
+        print(f"held-out scenario: {len(held)} utterances, 3-class accuracy {acc:.3f} (RNN weight {weight}, "
+              f"thresholds {thr.low:+.2f}/{thr.high:+.2f}); untuned (weight "
+              f"{pipeline.DEFAULT_RNN_WEIGHT}, -1/3, +1/3): {default:.3f}")
     else:
         print("no held-out scenario split: default thresholds (-1/3, +1/3)")
     manifest = {
-        "model": "BiGRU + attention pooling, politeness strategies concatenated (wide & deep)",
+        "model": "DoP = w * BiGRU/attention (+ strategies) + (1 - w) * linear head (n-grams + strategies)",
         "config": built.model.cfg.__dict__,
         "seed": args.seed,
+        "rnn_weight": weight,
         "thresholds": {"low": thr.low, "high": thr.high,
                        "chosen_on": "held-out scenario split" if held else "default"},
         "data": {
@@ -78,7 +90,7 @@ def main(argv: list[str] | None = None) -> int:
         "train_seconds": round(time.perf_counter() - t0, 1),
         "torch": torch.__version__, "python": platform.python_version(),
     }
-    path = checkpoint.save(built.model, built.vocab, manifest, args.out)
+    path = checkpoint.save(built.model, built.vocab, head, manifest, args.out)
     print(f"wrote {path} ({path.stat().st_size / 1e6:.2f} MB) in {manifest['train_seconds']} s")
     return 0
 

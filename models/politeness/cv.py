@@ -1,0 +1,122 @@
+"""10-fold cross-validation on the corpus's binary protocol (top vs bottom quartile).
+
+Folds are drawn over all 4,353 requests; every model is trained on the nine other folds and
+tested on the fold's binary items (accuracy) and all its items (Pearson r of the DoP with the
+normalized score). The linear baselines train on the binary items of the training folds, as in
+Danescu et al. 2013; the RNNs regress tanh(score) on every training item. The fine-tuned
+variants also see the scenario train split (never the held-out split)."""
+from __future__ import annotations
+
+import multiprocessing as mp
+from dataclasses import dataclass, field
+
+import numpy as np
+import torch
+from scipy.sparse import csr_matrix, hstack
+from scipy.stats import pearsonr
+from sklearn.feature_extraction.text import TfidfVectorizer
+from sklearn.linear_model import LogisticRegression
+
+from models.politeness import pipeline, strategies
+from models.politeness.corpus import Request, binary_labels, folds
+from models.politeness.head import LinearHead
+from models.politeness.scenario import Labelled
+from models.politeness.text import tokenize
+
+LINEAR = ("bow_lr", "strategies_lr", "bow_strategies_lr")
+NEURAL = ("rnn", "rnn_strategies", "rnn_strategies_finetuned", "head", "blend")
+
+
+@dataclass
+class CVSetup:
+    reqs: list[Request]
+    scen: list[Labelled]
+    k: int = 10
+    seed: int = 0
+    neural: bool = True
+    alpha: float = 0.5          # blend weight of the fine-tuned RNN
+    pre: pipeline.FitConfig = field(default_factory=lambda: pipeline.PRE)
+    fine: pipeline.FitConfig = field(default_factory=lambda: pipeline.FINE)
+    max_scenario: int | None = pipeline.MAX_SCENARIO
+
+
+def _linear(kind: str, tr_texts: list[str], tr_y: np.ndarray, te_texts: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    """Decision values on train and test for a binary logistic regression baseline."""
+    parts_tr, parts_te = [], []
+    if "bow" in kind:
+        vec = TfidfVectorizer(tokenizer=tokenize, lowercase=False, token_pattern=None, min_df=2)
+        parts_tr.append(vec.fit_transform(tr_texts))
+        parts_te.append(vec.transform(te_texts))
+    if "strategies" in kind:
+        parts_tr.append(csr_matrix(strategies.matrix(tr_texts)))
+        parts_te.append(csr_matrix(strategies.matrix(te_texts)))
+    xtr, xte = hstack(parts_tr).tocsr(), hstack(parts_te).tocsr()
+    lr = LogisticRegression(C=1.0, max_iter=3000).fit(xtr, tr_y)
+    return lr.decision_function(xtr), lr.decision_function(xte)
+
+
+_SETUP: CVSetup | None = None  # set before forking workers (read-only there)
+
+
+def run_fold(fold: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """{model: (DoP on the training binary items, DoP on every test item)} for one fold."""
+    torch.set_num_threads(1)
+    s = _SETUP
+    assert s is not None
+    scores = np.array([r.score for r in s.reqs])
+    lab = binary_labels(scores)
+    f = folds(len(s.reqs), s.k, s.seed)
+    tr = [i for i in range(len(s.reqs)) if f[i] != fold]
+    te = [i for i in range(len(s.reqs)) if f[i] == fold]
+    trb = [i for i in tr if lab[i] >= 0]
+    texts = [r.text for r in s.reqs]
+    tr_texts, te_texts, trb_texts = [texts[i] for i in tr], [texts[i] for i in te], [texts[i] for i in trb]
+    out = {k: _linear(k, trb_texts, lab[trb], te_texts) for k in LINEAR}
+    if not s.neural:
+        return out
+    train_reqs = [s.reqs[i] for i in tr]
+    plain = pipeline.build(train_reqs, [], seed=s.seed + fold, use_strategies=False, pre=s.pre, progress=False)
+    out["rnn"] = _dops(plain.model, plain.vocab, trb_texts, te_texts)
+    wide = pipeline.build(train_reqs, s.scen, seed=s.seed + fold, pre=s.pre, fine=s.fine, progress=False,
+                          max_scenario=s.max_scenario)
+    out["rnn_strategies"] = _dops(wide.pretrained, wide.vocab, trb_texts, te_texts)
+    out["rnn_strategies_finetuned"] = _dops(wide.model, wide.vocab, trb_texts, te_texts)
+    head = pipeline.fit_head(train_reqs, s.scen)
+    out["head"] = (head.dop(trb_texts), head.dop(te_texts))
+    a = s.alpha
+    out["blend"] = tuple(a * r + (1 - a) * h for r, h in zip(out["rnn_strategies_finetuned"], out["head"]))
+    return out
+
+
+def _dops(model, vocab, trb_texts: list[str], te_texts: list[str]) -> tuple[np.ndarray, np.ndarray]:
+    return pipeline.dops(model, vocab, trb_texts), pipeline.dops(model, vocab, te_texts)
+
+
+def cross_validate(setup: CVSetup, folds_to_run: list[int] | None = None, workers: int = 1,
+                   progress=None) -> dict[str, dict[str, float]]:
+    """{model: {"accuracy", "accuracy_std", "pearson"}} over the folds run."""
+    global _SETUP
+    _SETUP = setup
+    ids = list(range(setup.k)) if folds_to_run is None else folds_to_run
+    if workers > 1:
+        with mp.get_context("fork").Pool(workers) as pool:
+            results = list(pool.imap(run_fold, ids)) if progress is None else list(progress(pool.imap(run_fold, ids), total=len(ids)))
+    else:
+        results = [run_fold(i) for i in (ids if progress is None else progress(ids))]
+    scores = np.array([r.score for r in setup.reqs])
+    lab = binary_labels(scores)
+    f = folds(len(setup.reqs), setup.k, setup.seed)
+    summary: dict[str, dict[str, float]] = {}
+    for name in results[0]:
+        accs, all_d, all_s = [], [], []
+        for fold, res in zip(ids, results):
+            tr_d, te_d = res[name]
+            te = [i for i in range(len(lab)) if f[i] == fold]
+            cut = float(np.median(tr_d))  # balanced classes: the median splits them
+            teb = [j for j, i in enumerate(te) if lab[i] >= 0]
+            accs.append(float(np.mean((te_d[teb] > cut) == (lab[[te[j] for j in teb]] == 1))))
+            all_d.extend(te_d.tolist())
+            all_s.extend(scores[te].tolist())
+        summary[name] = {"accuracy": float(np.mean(accs)), "accuracy_std": float(np.std(accs)),
+                         "pearson": float(pearsonr(all_d, all_s)[0]), "folds": len(ids)}
+    return summary

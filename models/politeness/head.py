@@ -1,0 +1,85 @@
+"""A linear 3-class head over tf-idf word n-grams + politeness strategies.
+
+Why: on short scenario requests the exact wording ("could you", "now", "hurry up") decides the
+class, and a regularised linear model over n-grams learns that from few examples; the RNN
+brings the corpus's graded notion of politeness. The shipped DoP blends the two
+(see pipeline.Blend). Inference needs no pickle: the vocabulary, idf and weights are plain
+arrays saved in the checkpoint."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.sparse import csr_matrix, hstack
+from sklearn.feature_extraction.text import TfidfVectorizer
+from sklearn.linear_model import LogisticRegression
+
+from models.politeness import strategies
+from models.politeness.text import tokenize
+
+CLASSES = (-1, 0, 1)
+
+
+def _ngrams(tokens: list[str], n_max: int) -> list[str]:
+    out = []
+    for n in range(1, n_max + 1):
+        out.extend(" ".join(tokens[i : i + n]) for i in range(len(tokens) - n + 1))
+    return out
+
+
+@dataclass
+class LinearHead:
+    vocab: dict[str, int]
+    idf: np.ndarray        # (V,)
+    coef: np.ndarray       # (3, V + n_strategies)
+    intercept: np.ndarray  # (3,)
+    n_max: int = 2
+
+    @classmethod
+    def fit(cls, texts: list[str], labels: list[int], C: float = 10.0, n_max: int = 2,
+            weights: list[float] | None = None, seed: int = 13) -> "LinearHead":
+        vec = TfidfVectorizer(tokenizer=tokenize, lowercase=False, ngram_range=(1, n_max), token_pattern=None)
+        x = hstack([vec.fit_transform(texts), csr_matrix(strategies.matrix(texts))]).tocsr()
+        lr = LogisticRegression(C=C, max_iter=3000, random_state=seed).fit(x, labels, sample_weight=weights)
+        order = [list(lr.classes_).index(c) for c in CLASSES]
+        return cls({k: int(v) for k, v in vec.vocabulary_.items()}, vec.idf_.astype(np.float32),
+                   lr.coef_[order].astype(np.float32), lr.intercept_[order].astype(np.float32), n_max)
+
+    def features(self, texts: list[str]) -> csr_matrix:
+        rows, cols, vals = [], [], []
+        for r, text in enumerate(texts):
+            counts: dict[int, int] = {}
+            for g in _ngrams(tokenize(text), self.n_max):
+                j = self.vocab.get(g)
+                if j is not None:
+                    counts[j] = counts.get(j, 0) + 1
+            if counts:
+                js = np.fromiter(counts, dtype=np.int64)
+                v = np.fromiter(counts.values(), dtype=np.float32) * self.idf[js]
+                rows.extend([r] * len(js))
+                cols.extend(js.tolist())
+                vals.extend((v / np.linalg.norm(v)).tolist())
+        tf = csr_matrix((vals, (rows, cols)), shape=(len(texts), len(self.idf)), dtype=np.float32)
+        return hstack([tf, csr_matrix(strategies.matrix(texts))]).tocsr()
+
+    def proba(self, texts: list[str]) -> np.ndarray:
+        """(N, 3) class probabilities in CLASSES order."""
+        z = self.features(texts) @ self.coef.T + self.intercept
+        z = np.asarray(z) - np.max(z, axis=1, keepdims=True)
+        e = np.exp(z)
+        return e / e.sum(axis=1, keepdims=True)
+
+    def dop(self, texts: list[str]) -> np.ndarray:
+        """P(polite) - P(impolite): a DoP in [-1, 1]."""
+        p = self.proba(texts)
+        return p[:, 2] - p[:, 0]
+
+    def to_state(self) -> dict:
+        words = sorted(self.vocab, key=self.vocab.get)
+        return {"words": words, "idf": self.idf.tolist(), "coef": self.coef.tolist(),
+                "intercept": self.intercept.tolist(), "n_max": self.n_max}
+
+    @classmethod
+    def from_state(cls, s: dict) -> "LinearHead":
+        return cls({w: i for i, w in enumerate(s["words"])}, np.asarray(s["idf"], np.float32),
+                   np.asarray(s["coef"], np.float32), np.asarray(s["intercept"], np.float32), int(s["n_max"]))
