@@ -19,7 +19,8 @@ entities:
     retail: [the retail department, the retail section, the retail area, retail, the shop,
              the store, the sales area, the shopping area, the retail zone, the retail stand,
              the shops, the retail booth, shopping, the market area, the retail exhibit,
-             the shopping one, the retail one, the retail bit, the shop area, the store section]
+             the shopping one, the retail one, the retail bit, the shop area, the store section,
+             the department of retail, the retail department please]
     education: [the education department, the education section, education, the classroom,
                 the school, the learning area, the training area, the school area,
                 the education area, the teaching area, learning, the lecture area,
@@ -38,7 +39,8 @@ entities:
     forward: [go ahead, go forward, move forward, go straight, move ahead, keep going,
               go straight ahead, move on, drive forward, step forward, go on ahead,
               roll forward, head forward, go a bit forward, move a little forward, advance,
-              go forwards, move forwards, go straight on, walk forward, come forward]
+              go forwards, move forwards, go straight on, walk forward, come forward, come closer,
+              come a bit closer]
     backward: [go back, move back, go backwards, move backward, back up, step back,
                reverse, drive backwards, move a bit back, go back a little, back off a bit,
                roll back, take a step back, come back a bit, move backwards, walk back, go backward]
@@ -85,10 +87,13 @@ acts:
     phrase_fills: 4
     slot: room
     every_surface: ["{room}", "{room} please"]   # (neutral) every slot word, bare
+    every_surface_noisy_fraction: 2.0
     vps: ["take me to {room}", "show me {room}", "bring me to {room}", "lead me to {room}",
           "guide me to {room}", "walk me to {room}", "go to {room}", "get me to {room}",
           "accompany me to {room}", "point me to {room}", "show me the way to {room}",
-          "take us to {room}", "show us {room}", "head to {room}", "escort me to {room}"]
+          "take us to {room}", "show us {room}", "head to {room}", "escort me to {room}",
+          "take me over to {room}", "walk me over to {room}", "head over to {room}",
+          "help me find {room}", "direct me to {room}"]
     phrases:
       1: ["i would love to see {room} please", "excuse me where is {room} please",
           "i would like to visit {room} if thats ok", "id love to visit {room} thank you",
@@ -291,6 +296,7 @@ acts:
            "tell me what you got", "what do you even have"]
 
   OutOfScope:
+    gibberish: 150            # random-letter pseudo-words (seeded): unknown words are not a request
     wrapper_fraction: 0.3
     vp_fills: 2
     vps: ["take me to {other_place}", "show me {other_place}", "bring me to {other_place}",
@@ -343,7 +349,10 @@ acts:
            "i used to work in a shop", "my daughter goes to school", "i went on holiday last year",
            "what is the time", "whats the date today", "how is the weather", "what is new",
            "can you hear me", "are you listening", "is this thing on", "hello world program",
-           "where can i get a coffee nearby", "is there a bar around here", "where can i print"]
+           "where can i get a coffee nearby", "is there a bar around here", "where can i print",
+           "whats your favourite movie", "what is your age", "whats your phone number",
+           "what is the name of this building", "whats the time", "what a lovely morning",
+           "nice weather today", "its cold in here", "i love this city", "what is this robot made of"]
 
 noise:
   fillers: [um, uh, like, erm, hmm, so, well, ok so, uhm, er]
@@ -361,4 +370,8 @@ noise:
     want: [wanna]
     going: [gonna]
   textspeak_rate: 0.5
+  prefixes: [hi, hello, hey, hello pepper, hi pepper, hey there, excuse me, ok, alright, right,
+             okay pepper, so]
+  prefix_rate: 0.3          # noisy copies of request acts that open with a greeting or "ok"
+  prefix_acts: [TakeToPlace, MoveRobot, TurnRobot, ListPlaces, OutOfScope]
   typo_rate: 0.5            # chance a noisy copy gets one typo (swap / drop / double a letter)

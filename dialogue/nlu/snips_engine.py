@@ -19,7 +19,7 @@ from typing import Any
 import yaml
 
 from dialogue.nlu import snips_compat
-from models.nlu.dataset import ACT_ENTITY, ACT_SLOT, ACTS, DATA_DIR, Example, entity_surfaces, normalise
+from models.nlu.dataset import ACT_ENTITY, ACT_SLOT, ACTS, DATA_DIR, MAX_WORDS, Example, entity_surfaces, normalise
 
 CONFIG_PATH = DATA_DIR / "snips_config.yaml"
 MAX_CHARS = 1000  # longer input is cut: nobody says more to a guide robot in one turn
@@ -124,7 +124,8 @@ class SnipsNLU:
         shutil.rmtree(tmp.parent, ignore_errors=True)
 
     def parse(self, text: str) -> SourceResult:
-        text = normalise(text[:MAX_CHARS])
+        # Snips' parse time explodes beyond ~50 words (2.7 s at 80): cut like the HRNN does
+        text = " ".join(normalise(text[:MAX_CHARS]).split()[:MAX_WORDS])
         if not text:
             return SourceResult("OutOfScope", {}, 1.0, {"OutOfScope": 1.0})
         probs = {a: 0.0 for a in ACTS}

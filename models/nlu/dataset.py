@@ -32,6 +32,7 @@ SLOT_VALUES: dict[str, tuple[str, ...]] = {
     "room": ("retail", "education", "tourism", "healthcare"),
     "direction": ("forward", "backward", "left", "right"),
 }
+MAX_WORDS = 40  # an utterance is cut here by both sources: longer turns are not requests to a guide
 ACT_SLOT: dict[str, str] = {"TakeToPlace": "room", "MoveRobot": "direction", "TurnRobot": "direction"}
 _VOWELS = set("aeiou")
 
@@ -147,9 +148,18 @@ class _Generator:
                     for surface in values[value]:
                         yield Grouped(Example(self._fill(template, slot, surface), act, {slot: value}, 0),
                                       f"es:{template}:{value}")
+            for i in range(int(act_spec.get("gibberish", 0))):
+                yield Grouped(Example(self._gibberish(), act, {}, None), f"gb:{i % 50}")
             for text, value, pol in act_spec.get("fixed", []) or []:
                 yield Grouped(Example(normalise(str(text)), act, {slot: str(value)}, int(pol)),
                               f"fx:{text}")
+
+    def _gibberish(self) -> str:
+        """1-4 pseudo-words of random letters: unknown words alone must not look like a request."""
+        letters = "abcdefghijklmnopqrstuvwxyz"
+        words = ["".join(self.rng.choice(letters) for _ in range(self.rng.randint(2, 9)))
+                 for _ in range(self.rng.randint(1, 4))]
+        return " ".join(words)
 
     def noisy(self, ex: Example) -> Example:
         """A copy with a filler, text-speak and/or a typo, as people type and ASR transcribes."""
@@ -160,6 +170,8 @@ class _Generator:
                      and self.rng.random() < 0.6 else w for w in words]
         if self.rng.random() < nz["typo_rate"]:
             words = self._typo(words)
+        if ex.act in nz.get("prefix_acts", ()) and self.rng.random() < nz.get("prefix_rate", 0.0):
+            words = self.rng.choice(nz["prefixes"]).split() + words
         if self.rng.random() < nz["filler_rate"] or " ".join(words) == ex.text:
             pos = 0 if self.rng.random() < 0.6 or len(words) < 2 else self.rng.randrange(1, len(words))
             words = words[:pos] + self.rng.choice(nz["fillers"]).split() + words[pos:]
@@ -187,7 +199,10 @@ class _Generator:
         out: list[Grouped] = []
         for g in clean:
             out.append(g)
-            act_frac = float(self.spec["acts"][g.example.act].get("noisy_fraction", frac))
+            act_spec = self.spec["acts"][g.example.act]
+            act_frac = float(act_spec.get("noisy_fraction", frac))
+            if g.group.startswith("es:"):
+                act_frac = float(act_spec.get("every_surface_noisy_fraction", act_frac))
             n = int(act_frac) + (1 if self.rng.random() < act_frac - int(act_frac) else 0)
             out.extend(Grouped(self.noisy(g.example), g.group) for _ in range(n))
         return out
@@ -272,9 +287,9 @@ ACT_ENTITY: dict[str, str] = {"TakeToPlace": "room", "MoveRobot": "direction", "
 
 
 def data_hash() -> str:
-    """SHA-256 of the dataset sources, recorded in the checkpoint manifest."""
+    """SHA-256 of the dataset sources (YAML + this generator), recorded in the checkpoint manifest."""
     h = hashlib.sha256()
-    for p in (TEMPLATES, HELDOUT):
+    for p in (TEMPLATES, HELDOUT, Path(__file__)):  # the generator's code shapes the data too
         h.update(p.read_bytes())
     return h.hexdigest()
 

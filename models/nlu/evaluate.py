@@ -103,13 +103,13 @@ def table(title: str, scores: dict[str, dict[str, float]]) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m models.nlu.evaluate", description=__doc__.splitlines()[0])
     ap.add_argument("--folds", type=int, default=5, help="cross-validation folds (0 = none)")
-    ap.add_argument("--epochs", type=int, default=None, help="HRNN epochs per fold (default: as trained)")
+    ap.add_argument("--epochs", type=int, default=5,
+                    help="HRNN epochs per fold (5, not 8, keeps make eval to a few minutes)")
     ap.add_argument("--errors", action="store_true", help="list held-out errors of the fusion")
     args = ap.parse_args(argv or [])
     import torch
     torch.set_num_threads(1)
     from dialogue.nlu import CHECKPOINT_DIR, NLU
-    from models.nlu.fit import FitConfig
     held = load_examples("heldout")
     preds = predict(NLU.load(CHECKPOINT_DIR), held)
     print(table(f"held-out split ({len(held)} hand-written utterances, committed checkpoints)",
@@ -121,7 +121,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"  {g.text!r}: gold {g.act} {g.slots} -> {p[0]} {p[1]}")
     if args.folds > 1:
         print(f"\n{args.folds}-fold cross-validation on the train split (grouped by template)", flush=True)
-        cv, golds, pooled = cross_validate(args.folds, args.epochs or FitConfig.epochs)
+        cv, golds, pooled = cross_validate(args.folds, args.epochs)
         print(table("pooled over folds", cv))
         print("\nfusion confusion matrix (cross-validation)\n" + confusion(golds, pooled["fusion"]))
     return 0

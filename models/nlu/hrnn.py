@@ -20,12 +20,12 @@ from pathlib import Path
 import torch
 from torch import nn
 
-from models.nlu.dataset import ACT_SLOT, ACTS, SLOT_VALUES, normalise
+from models.nlu.dataset import ACT_SLOT, ACTS, MAX_WORDS, SLOT_VALUES, normalise
 
 SLOTS: tuple[str, ...] = ("none", "room", "direction")
 VALUES: tuple[str, ...] = SLOT_VALUES["room"] + SLOT_VALUES["direction"]
 PAD, UNK, EMPTY = "<pad>", "<unk>", "<empty>"
-MAX_TOKENS = 40
+MAX_TOKENS = MAX_WORDS
 
 
 @dataclass
