@@ -47,6 +47,10 @@ def parse_args(argv: list[str] | None = None) -> ServerConfig:
         raise ConfigError(f"--port must be 1..65535, got {a.port}")
     if not 0.01 <= a.time_scale <= 1000:
         raise ConfigError(f"--time-scale must be within 0.01 .. 1000, got {a.time_scale}")
+    if not 1 <= a.threads <= 64:
+        raise ConfigError(f"--threads must be within 1 .. 64, got {a.threads}")
+    if a.odom_noise is not None and not 0 <= a.odom_noise <= 1:
+        raise ConfigError(f"--odom-noise must be within 0 .. 1, got {a.odom_noise}")
     if not 0.05 <= a.deadman <= 10:
         raise ConfigError(f"--deadman must be within 0.05 .. 10 s, got {a.deadman}")
     if not is_loopback(a.host) and not token:

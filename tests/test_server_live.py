@@ -157,6 +157,8 @@ def test_public_address_without_a_token_is_refused(world):
     (("--locations", "/nonexistent/locations.yaml"), "locations file not found"),
     (("--time-scale", "0"), "--time-scale"),
     (("--backend", "naoqi"), "--robot-url"),
+    (("--threads", "0"), "--threads"),
+    (("--deadman", "nan"), "--deadman"),
 ])
 def test_startup_errors_are_one_sentence(world, args, words):
     map_yaml, loc_yaml = world
