@@ -85,7 +85,11 @@ class MotionManager:
                         path=[[start.x, start.y], [end.x, end.y]])
             goal.update(distance_remaining=math.hypot(x, y), eta_s=self._eta(math.hypot(x, y), theta))
             self._remember(goal)
-            self.backend.move_to(x, y, theta)
+            try:
+                self.backend.move_to(x, y, theta)
+            except Exception as exc:      # e.g. BackendUnavailable: the goal must not stay pending
+                goal.finish("aborted", f"the robot did not accept the move: {exc}")
+                raise
             goal.update(status="active")
             self._active = goal
         threading.Thread(target=self._run_move_to, args=(goal, start, end), name=f"move_to-{goal.id}",

@@ -281,6 +281,9 @@ def test_a_failed_robot_is_503_and_unhealthy(tmp_path):
                            ("/motion/move_to", {"x": 0.5, "y": 0, "theta": 0})):
             e = err(c.post(API + path, json=body), 503, "robot_unavailable")
             assert "motor board" in e["message"]
+        motion = broken.extensions["polinav"].motion     # the refused move_to is not left pending
+        refused = [g for g in motion._goals.values() if g.kind == "move_to"]
+        assert refused and all(g.status == "aborted" and "motor board" in g.reason for g in refused)
         assert c.get(f"{API}/robot").status_code in (200, 503)
 
 
