@@ -45,20 +45,29 @@ controller:
 localizer:
   mode: amcl                  # "amcl" (particle filter on the scan) or "odometry" (trust odometry)
   scan_source: laser          # scan used for localization: "laser" or "depth"
-  num_particles: 400
+  num_particles: 600          # while the estimate is spread out (start, after a blind stretch)
+  min_particles: 250          # once converged (spread < converged_std_xy): the update cost is linear in this
   max_beams: 45
-  sigma_hit: 0.08             # likelihood-field std dev (m)
+  sigma_hit: 0.04             # likelihood-field std dev (m) of a beam end from the wall face
   z_hit: 0.9
   z_rand: 0.1
   likelihood_max_dist: 1.0
-  update_min_d: 0.05          # filter update after this much motion...
-  update_min_a: 0.08          # ...or this much rotation
+  update_min_d: 0.03          # filter update after this much motion...
+  update_min_a: 0.05          # ...or this much rotation
   update_period_s: 0.5        # ...or this long while the estimate is still spread out
   resample_interval: 2
   alpha_trans: 0.08           # odometry noise: translation error per metre moved
   alpha_rot: 0.05             # rotation error per radian turned
-  alpha_trans_rot: 0.05       # rotation error per metre moved
+  alpha_trans_rot: 0.1        # rotation error per metre moved
   init_std_xy: 0.05          # the start pose is known; set_initial_pose(std_xy=...) for a rough guess
   init_std_theta: 0.05
   converged_std_xy: 0.08      # spread below which the filter counts as converged
-  beam_temperature: 0.3       # log-likelihoods are scaled by this (beams are not independent)
+  beam_temperature: 0.6       # log-likelihoods are scaled by this (beams are not independent)
+  range_max: 3.0              # the scan's useful range (m): random-reading density = z_rand / range_max
+  free_space_weight: 0.3      # weight of the free-space term: a beam that returned at r (or nothing within
+                              #   range) says no wall lies on it before r (pins the position along corridors)
+  free_space_samples: 5       # points checked along each beam
+  free_space_margin: 0.12     # ...up to this short of the return
+  sigma_free: 0.05            # a checked point this close to a wall face is (softly) a contradiction
+  field_upsample: 2           # likelihood tables at map resolution / this (finer lookup; huge maps use 1)
+  cluster_radius: 0.3         # the pose is the weighted mean of the particles within this of the best one

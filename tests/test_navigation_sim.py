@@ -158,8 +158,6 @@ def test_cancel_and_preempt_on_sim():
         backend.shutdown()
 
 
-@pytest.mark.xfail(reason="known limitation: the AMCL estimate is typically 2-5 cm off but spikes to "
-                          "0.12-0.16 m on some stretches of the lab's sparse 3x60-degree laser scans", strict=False)
 def test_localizer_converges_and_tracks_with_odometry_noise():
     start = LOCS["start"]
     true_start = Pose2D(start["x"], start["y"], start["theta"])
@@ -172,12 +170,16 @@ def test_localizer_converges_and_tracks_with_odometry_noise():
             loc = BY_ID[lid]
             goal = nav.go_to_pose(Pose2D(loc["x"], loc["y"], loc["theta"]), Goal(kind="navigate", target={}))
             while not goal.wait(0.05):
-                if backend.time() > 10.0:  # converged by then
-                    est, truth, o = nav.get_pose(), backend.get_true_position(), backend.get_robot_position()
+                # odometry and ground truth of the same sim step (the sim moves up to 2 cm between
+                # two reads at this time scale), and the estimate for exactly that odometry
+                t = backend.time()
+                o, truth = backend.get_robot_position(), backend.get_true_position()
+                if t > 10.0 and backend.time() == t:  # converged by then
+                    est = nav.localizer.pose(o)
                     errors.append(math.hypot(est.x - truth.x, est.y - truth.y))
                     odo.append(math.hypot(o.x - truth.x, o.y - truth.y))
             assert goal.status == "succeeded", goal.reason
-        assert max(odo) > 0.15
+        assert len(errors) > 50 and max(odo) > 0.15
         assert max(errors) < 0.10, max(errors)
         assert backend.collision_count() == 0
     finally:

@@ -73,7 +73,8 @@ class ControllerConfig:
 class LocalizerConfig:
     mode: str = "amcl"
     scan_source: str = "laser"
-    num_particles: int = 400
+    num_particles: int = 600
+    min_particles: int = 250
     max_beams: int = 45
     sigma_hit: float = 0.08
     z_hit: float = 0.9
@@ -90,6 +91,13 @@ class LocalizerConfig:
     init_std_theta: float = 0.05
     converged_std_xy: float = 0.08
     beam_temperature: float = 0.3
+    range_max: float = 3.0
+    free_space_weight: float = 0.3
+    free_space_samples: int = 5
+    free_space_margin: float = 0.12
+    sigma_free: float = 0.05
+    field_upsample: int = 2
+    cluster_radius: float = 0.3
 
 
 @dataclass

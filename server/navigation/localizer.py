@@ -12,10 +12,9 @@ import math
 import threading
 
 import numpy as np
-from scipy import ndimage
-
 from server.backends.base import LaserScan, Pose2D
 from server.navigation.config import LocalizerConfig
+from server.navigation.likelihood import LikelihoodField
 from server.navigation.map_io import OccupancyGrid
 
 
@@ -30,6 +29,11 @@ def inverse(a: Pose2D) -> Pose2D:
     return Pose2D(-c * a.x - s * a.y, s * a.x - c * a.y, _wrap(-a.theta))
 
 
+def _spread(idx: np.ndarray, n: int) -> np.ndarray:
+    """At most n of the indices, evenly spread."""
+    return idx[np.linspace(0, idx.size - 1, n).astype(int)] if idx.size > n else idx
+
+
 def _wrap(angle: float) -> float:
     return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
@@ -40,15 +44,9 @@ class Localizer:
         self.config = config or LocalizerConfig()
         self.rng = np.random.default_rng(seed)
         c = self.config
-        occupied = grid.occupied
-        # beams end on a wall's face, half a cell before the occupied cell's centre
-        dist = np.maximum(ndimage.distance_transform_edt(~occupied) * grid.resolution - 0.5 * grid.resolution, 0.0)
-        dist = np.minimum(dist, c.likelihood_max_dist)
-        # log p(z | x) per cell, mixing a Gaussian hit model with a uniform random-reading term
-        p = c.z_hit * np.exp(-0.5 * (dist / c.sigma_hit) ** 2) + c.z_rand / 3.0
-        self._loglik = np.log(p).astype(np.float32)
-        self._log_outside = float(np.log(c.z_rand / 3.0))
-        self._free = ~occupied & ~grid.unknown
+        self.field = LikelihoodField(grid, c.sigma_hit, c.z_hit, c.z_rand, c.range_max, c.sigma_free,
+                                     c.likelihood_max_dist, c.field_upsample)
+        self._free = (~grid.occupied & ~grid.unknown).ravel()
         self._lock = threading.RLock()
         self.particles = np.zeros((c.num_particles, 3))
         self.weights = np.full(c.num_particles, 1.0 / c.num_particles)
@@ -136,30 +134,37 @@ class Localizer:
         self.particles[:, 2] = (th + dth + np.pi) % (2 * np.pi) - np.pi
 
     def _measure(self, scan: LaserScan) -> None:
+        """Likelihood field on the beam ends, plus free space along every beam: a beam that
+        returned at r (or nothing within range) says no wall lies on it before r. All points
+        (K free-space samples + the end of each beam) go through one index computation and one
+        gather from the stacked tables, so the cost is a few numpy passes over N x B x (K+1)."""
         c = self.config
         ranges = np.asarray(scan.ranges, dtype=np.float64)
-        angles = scan.angle_min + scan.angle_increment * np.arange(ranges.size)
-        ok = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges < scan.range_max)
-        idx = np.nonzero(ok)[0]
-        if idx.size == 0:
+        hit = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges < scan.range_max)
+        beams = _spread(np.nonzero(hit | np.isposinf(ranges))[0], c.max_beams)
+        if not hit[beams].any():
             return
-        if idx.size > c.max_beams:
-            idx = idx[np.linspace(0, idx.size - 1, c.max_beams).astype(int)]
-        r, a = ranges[idx], angles[idx]
-        p = self.particles
-        ang = p[:, 2:3] + a[None, :]
-        ex = p[:, 0:1] + r[None, :] * np.cos(ang)
-        ey = p[:, 1:2] + r[None, :] * np.sin(ang)
-        rows, cols = self.grid.world_to_cells(ex, ey)
-        inside = (rows >= 0) & (rows < self.grid.height) & (cols >= 0) & (cols < self.grid.width)
-        ll = np.full(rows.shape, self._log_outside, dtype=np.float64)
-        ll[inside] = self._loglik[rows[inside], cols[inside]]
-        score = c.beam_temperature * ll.sum(axis=1)
+        k = c.free_space_samples if c.free_space_weight > 0 else 0
+        r = np.where(hit[beams], ranges[beams], scan.range_max)
+        end = np.maximum(r - c.free_space_margin - scan.range_min, 0.0)
+        dist = np.empty((beams.size, k + 1), dtype=np.float32)
+        dist[:, :k] = scan.range_min + end[:, None] * (np.arange(1, k + 1) / max(k, 1))[None, :]
+        dist[:, k] = np.where(hit[beams], r, 0.0)
+        table, offsets = self.field.stacked(c.free_space_weight, k, hit[beams])
+        p = self.particles.astype(np.float32)
+        ang = p[:, 2:3] + (scan.angle_min + scan.angle_increment * beams).astype(np.float32)[None, :]
+        xs = p[:, 0, None, None] + dist[None] * np.cos(ang)[:, :, None]
+        ys = p[:, 1, None, None] + dist[None] * np.sin(ang)[:, :, None]
+        ix = self.field.index(xs, ys) + offsets[None]
+        score = table[ix].sum(axis=(1, 2), dtype=np.float64)
+        # annealing: while the cloud is still spread out, a flatter likelihood keeps the
+        # hypotheses near the truth alive instead of locking onto the first good-looking one
+        score *= c.beam_temperature * min(1.0, (c.converged_std_xy / max(self.spread(), 1e-6)) ** 2)
         # particles inside walls or outside the free space are implausible
-        pr, pc = self.grid.world_to_cells(p[:, 0], p[:, 1])
+        pr, pc = self.grid.world_to_cells(self.particles[:, 0], self.particles[:, 1])
         pin = (pr >= 0) & (pr < self.grid.height) & (pc >= 0) & (pc < self.grid.width)
         free = np.zeros(len(p), dtype=bool)
-        free[pin] = self._free[pr[pin], pc[pin]]
+        free[pin] = self._free[pr[pin] * self.grid.width + pc[pin]]
         score[~free] -= 50.0
         logw = np.log(np.maximum(self.weights, 1e-300)) + score
         logw -= logw.max()
@@ -170,17 +175,27 @@ class Localizer:
         return float(1.0 / np.sum(self.weights ** 2))
 
     def _resample(self) -> None:
-        """Low-variance (systematic) resampling."""
-        n = len(self.weights)
+        """Low-variance (systematic) resampling, to an adaptive count: `num_particles` while the
+        cloud is spread out, `min_particles` once it has converged (the filter's cost is linear
+        in the count, and a tight cloud needs few samples)."""
+        c = self.config
+        n_old = len(self.weights)
+        n = c.num_particles if self.spread() > c.converged_std_xy else min(c.min_particles, c.num_particles)
         positions = (self.rng.random() + np.arange(n)) / n
         idx = np.searchsorted(np.cumsum(self.weights), positions)
-        self.particles = self.particles[np.minimum(idx, n - 1)].copy()
+        self.particles = self.particles[np.minimum(idx, n_old - 1)].copy()
         self.weights = np.full(n, 1.0 / n)
 
     def _estimate(self) -> Pose2D:
-        w = self.weights
-        x = float(np.average(self.particles[:, 0], weights=w))
-        y = float(np.average(self.particles[:, 1], weights=w))
-        th = float(math.atan2(np.average(np.sin(self.particles[:, 2]), weights=w),
-                              np.average(np.cos(self.particles[:, 2]), weights=w)))
-        return Pose2D(x, y, th)
+        """Weighted mean of the dominant cluster: a mean-shift from the heaviest particle, so a
+        few stray hypotheses (or a second mode while converging) do not drag the pose."""
+        w, p = self.weights, self.particles
+        centre = p[int(np.argmax(w)), :2]
+        for _ in range(3):
+            near = np.hypot(p[:, 0] - centre[0], p[:, 1] - centre[1]) <= self.config.cluster_radius
+            wn = w * near
+            if wn.sum() <= 0:
+                wn = w
+            centre = np.array([np.average(p[:, 0], weights=wn), np.average(p[:, 1], weights=wn)])
+        th = math.atan2(np.average(np.sin(p[:, 2]), weights=wn), np.average(np.cos(p[:, 2]), weights=wn))
+        return Pose2D(float(centre[0]), float(centre[1]), float(th))

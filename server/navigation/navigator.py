@@ -51,6 +51,7 @@ class Navigator:
         self._odom_history: deque[tuple[float, Pose2D]] = deque(maxlen=16)
         self.last_scan = None      # the obstacle-layer scan last used (for /map.png)
         self.cycles = 0
+        self._lateness = 0.0   # robot s a sleep typically overshoots (see _pace)
 
     # --- life cycle ---------------------------------------------------------------------
     def start(self) -> None:
@@ -145,11 +146,22 @@ class Navigator:
                 log.exception("navigation cycle failed")
                 self._abort(f"navigation failed: {exc}")
                 self._stop.wait(0.05)
-            next_t += period
-            now = self.backend.time()
-            if next_t < now:
-                next_t = now
-            self.backend.sleep(max(next_t - now, 0.002))
+            next_t = self._pace(next_t + period, period)
+
+    def _pace(self, next_t: float, period: float) -> float:
+        """Sleep until robot time `next_t`, minus the typical wake-up lateness (a sim running
+        many times faster than the wall clock wakes sleepers late: thread switches, a busy CPU),
+        so the loop keeps its rate; a cycle that is already late runs at once. Returns the
+        schedule's next_t (reset when far behind, so there is no burst of catch-up cycles)."""
+        now = self.backend.time()
+        if next_t < now - period:
+            next_t = now
+        wait = next_t - now - self._lateness
+        if wait > 0.2 * period:
+            self.backend.sleep(wait)
+            late = self.backend.time() - now - wait
+            self._lateness = min(max(0.8 * self._lateness + 0.2 * late, 0.0), 0.6 * period)
+        return next_t
 
     def _sense(self, now: float, odom: Pose2D) -> None:
         lc, oc = self.config.localizer, self.config.costmap.obstacle_layer
@@ -207,7 +219,7 @@ class Navigator:
             self._abort(f"the robot made no progress towards the goal for {c.progress_timeout_s:.0f} s")
             return
         self.backend.move(cmd.vx, cmd.vy, cmd.wz)
-        goal.update(distance_remaining=cmd.remaining_m, elapsed_s=elapsed, eta_s=self._eta(cmd.remaining_m))
+        goal.update(distance_remaining=cmd.remaining_m, elapsed_s=elapsed, eta_s=self._eta(cmd.remaining_m, mc.max_vel_xy))
 
     def _replan(self, goal: Goal, pose: Pose2D, now: float, blocked: bool) -> None:
         """A new route from here; after `blocked_retries` failures the goal is aborted."""
@@ -242,7 +254,9 @@ class Navigator:
             if goal is not None:
                 goal.finish("aborted", reason)
 
-    def _eta(self, remaining: float) -> float:
+    def _eta(self, remaining: float, max_vel_xy: float | None = None) -> float:
         """Seconds left at ~80 % of the current speed limit (curves and the final turn)."""
-        v = max(self.backend.get_move_config().max_vel_xy * 0.8, 0.05)
+        if max_vel_xy is None:
+            max_vel_xy = self.backend.get_move_config().max_vel_xy
+        v = max(max_vel_xy * 0.8, 0.05)
         return remaining / v
