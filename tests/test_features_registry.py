@@ -25,10 +25,20 @@ class Broken:
         raise RuntimeError("boom")
 
 
-def test_politeness_is_registered_by_discovery() -> None:
-    assert "politeness" in features.registered()
+def test_builtin_features_are_registered_by_discovery() -> None:
+    assert {"politeness", "sentiment"} <= set(features.registered())
     text = "Could you please show me the education department?"
-    assert features.analyse(text) == {**score(text)}
+    out = features.analyse(text)
+    assert {k: out[k] for k in ("dop", "politeness")} == score(text)
+    assert "sentiment" in out and "feature_errors" not in out
+
+
+@pytest.mark.parametrize("text,sign", [("that was lovely, thank you", 1), ("this is useless and boring", -1),
+                                       ("I am not happy", -1), ("take me to the shop", 0)])
+def test_sentiment_feature(text: str, sign: int) -> None:
+    s = features.analyse(text)["sentiment"]
+    assert -1 <= s <= 1
+    assert (s > 0.2) if sign > 0 else (s < -0.2) if sign < 0 else (s == 0.0)
 
 
 def test_outputs_are_merged_and_failures_reported() -> None:

@@ -54,6 +54,20 @@ examples:
     - excuse me robot could you please help me find education
     - That's very kind, thank you so much!
     - Kindly turn right, please.
+    - Excuse me, where is the shop?
+    - excuse me where can i find the tourism department
+    - Sorry, where is the clinic?
+    - Pardon me, could you say that again?
+    - sorry could you repeat that
+    - Thanks, let's go!
+    - yes please, thank you
+    - Good evening, nice to meet you.
+    - Have a lovely day, goodbye!
+    - Hello, I hope you're well. Could you show me around?
+    - If you have a moment, could you show me healthcare?
+    - Would you be able to take me to education?
+    - do you mind showing me the clinic
+    - sorry to be a pain but could you show me the store
     - Would you mind going back a little?
   0:
     - Can you show me the education department?
@@ -96,6 +110,30 @@ examples:
     - Is the tourism department far?
     - wait
     - stop
+    - no
+    - nope
+    - yes
+    - yeah
+    - okay
+    - sure
+    - alright
+    - fine
+    - hold on
+    - not now
+    - maybe later
+    - what?
+    - Sorry?
+    - Pardon?
+    - hmm
+    - I don't know.
+    - next
+    - go on
+    - Where are we going?
+    - Is this the shop?
+    - What is this place?
+    - How far is it?
+    - I think the clinic.
+    - The travel one.
   -1:
     - Show me the education department.
     - Take me to the shop.

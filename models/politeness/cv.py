@@ -24,7 +24,7 @@ from models.politeness.scenario import Labelled
 from models.politeness.text import tokenize
 
 LINEAR = ("bow_lr", "strategies_lr", "bow_strategies_lr")
-NEURAL = ("rnn", "rnn_strategies", "rnn_strategies_finetuned", "head", "blend")
+NEURAL = ("rnn", "rnn_strategies", "rnn_strategies_finetuned", "head", "blend", "blend_half")
 
 
 @dataclass
@@ -83,8 +83,8 @@ def run_fold(fold: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     out["rnn_strategies_finetuned"] = _dops(wide.model, wide.vocab, trb_texts, te_texts)
     head = pipeline.fit_head(train_reqs, s.scen)
     out["head"] = (head.dop(trb_texts), head.dop(te_texts))
-    a = s.alpha
-    out["blend"] = tuple(a * r + (1 - a) * h for r, h in zip(out["rnn_strategies_finetuned"], out["head"]))
+    for name, a in (("blend", s.alpha), ("blend_half", 0.5)):
+        out[name] = tuple(a * r + (1 - a) * h for r, h in zip(out["rnn_strategies_finetuned"], out["head"]))
     return out
 
 

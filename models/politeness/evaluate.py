@@ -26,7 +26,7 @@ ANCHORS = "Danescu et al. 2013 (leave-one-out): BoW SVM 79.8 %, strategies SVM 8
 NAMES = {"bow_lr": "bag-of-words LR", "strategies_lr": "strategies LR", "bow_strategies_lr": "BoW + strategies LR",
          "rnn": "BiGRU (paper's RNN, corpus only)", "rnn_strategies": "BiGRU + strategies, pre-trained",
          "rnn_strategies_finetuned": "  ... after scenario fine-tuning", "head": "linear head (n-grams + strategies)",
-         "blend": "shipped blend"}
+         "blend": "shipped blend (manifest RNN weight)", "blend_half": "blend, RNN weight 0.5"}
 
 
 def parse(argv: list[str]) -> argparse.Namespace:

@@ -80,9 +80,14 @@ def head_data(corpus: list[Request], scen: list[Labelled]) -> tuple[list[str], l
     return texts, labels
 
 
+OWN_WEIGHT = 3.0  # hand-written examples count more than templated ones (they are few and varied)
+
+
 def fit_head(corpus: list[Request], scen: list[Labelled], seed: int = 13) -> LinearHead:
-    texts, labels = head_data(corpus, list(scen) + surface_variants(scen, seed))
-    return LinearHead.fit(texts, labels, seed=seed)
+    scen = list(scen) + surface_variants(scen, seed)
+    texts, labels = head_data(corpus, scen)
+    weights = [OWN_WEIGHT if e.source == "own" else 1.0 for e in scen] + [1.0] * (len(texts) - len(scen))
+    return LinearHead.fit(texts, labels, weights=weights, seed=seed)
 
 
 def dops(model: PolitenessRNN, vocab: Vocab, texts: list[str]) -> np.ndarray:
