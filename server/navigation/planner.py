@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import heapq
 import math
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -59,15 +60,25 @@ def coarsen(cost: np.ndarray, factor: int) -> np.ndarray:
 class GlobalPlanner:
     def __init__(self, config: PlannerConfig | None = None) -> None:
         self.config = config or PlannerConfig()
-        self._cache: dict[tuple[int, int, int], np.ndarray] = {}
+        # per (costmap, version, factor): the traversal-cost array and its MCP graph, built once
+        # per costmap change (building the graph is ~1/3 of a search on the lab map)
+        self._cache: dict[tuple[int, int, int], tuple[np.ndarray, MCP_Geometric]] = {}
+        self._search_lock = threading.Lock()   # an MCP object holds its search state
+
+    def _entry(self, costmap: Costmap, cost: np.ndarray, factor: int) -> tuple[np.ndarray, MCP_Geometric]:
+        key = (id(costmap), costmap.version if cost is costmap.cost else -id(cost), factor)
+        entry = self._cache.get(key)
+        if entry is None:
+            src = cost if factor == 1 else coarsen(cost, factor)
+            costs = traversal_costs(src, self.config)
+            entry = (costs, MCP_Geometric(costs, fully_connected=True))
+            if len(self._cache) >= 4:
+                self._cache.pop(next(iter(self._cache)))
+            self._cache[key] = entry
+        return entry
 
     def _costs(self, costmap: Costmap, cost: np.ndarray, factor: int) -> np.ndarray:
-        key = (id(costmap), costmap.version, factor)
-        if key not in self._cache:
-            self._cache.clear()
-            src = cost if factor == 1 else coarsen(cost, factor)
-            self._cache[key] = traversal_costs(src, self.config)
-        return self._cache[key]
+        return self._entry(costmap, cost, factor)[0]
 
     def plan(self, costmap: Costmap, start: tuple[float, float], goal: tuple[float, float]) -> Plan:
         """Plan from start to goal (map frame, metres); raises NoPath at once when impossible."""
@@ -87,24 +98,22 @@ class GlobalPlanner:
         factor = max(1, math.ceil(math.sqrt(cost.size / self.config.max_cells)))
         cells, total = None, math.inf
         if factor > 1:
-            cells, total = self._search(self._costs(costmap, cost, factor),
+            cells, total = self._search(*self._entry(costmap, cost, factor),
                                         (s_cell[0] // factor, s_cell[1] // factor),
                                         (g_cell[0] // factor, g_cell[1] // factor))
             if cells is not None:  # back to full-resolution cell centres, exact ends
-                cells = [(r * factor + (factor - 1) / 2, c * factor + (factor - 1) / 2) for r, c in cells]
+                cells = cells * factor + (factor - 1) / 2
                 cells[0], cells[-1] = s_cell, g_cell
                 total *= factor
             else:
                 factor = 1
         if cells is None:
             factor = 1
-            cells, total = self._search(self._costs(costmap, cost, 1), s_cell, g_cell)
+            cells, total = self._search(*self._entry(costmap, cost, 1), s_cell, g_cell)
         if cells is None:
             raise NoPath(f"there is no route to ({goal[0]:.2f}, {goal[1]:.2f}): every way there is "
                          "blocked by walls or obstacles")
-        rows = np.array([c[0] for c in cells], dtype=np.float64)
-        cols = np.array([c[1] for c in cells], dtype=np.float64)
-        xs, ys = grid.cells_to_world(rows, cols)
+        xs, ys = grid.cells_to_world(cells[:, 0], cells[:, 1])
         raw = np.column_stack([xs, ys])
         raw[0], raw[-1] = start, goal
         waypoints = self.simplify(costmap, cost, raw)
@@ -148,15 +157,19 @@ class GlobalPlanner:
                 return int(rr[k] + r0), int(cc[k] + c0)
         raise NoPath("the robot is boxed in: there is no free space around it to start from")
 
-    @staticmethod
-    def _search(costs: np.ndarray, s: tuple[int, int], g: tuple[int, int]):
+    def _search(self, costs: np.ndarray, mcp: MCP_Geometric | tuple[int, int], s: tuple[int, int],
+                g: tuple[int, int] | None = None):
+        """Cheapest route s -> g: (cells as an (n, 2) float array, total cost) or (None, inf).
+        Also callable as `_search(costs, s, g)` (a fresh graph), as tests and the benchmark do."""
+        if g is None:  # _search(costs, s, g)
+            mcp, s, g = MCP_Geometric(costs, fully_connected=True), mcp, s  # type: ignore[assignment]
         if not (np.isfinite(costs[s]) and np.isfinite(costs[g])):
             return None, math.inf
-        mcp = MCP_Geometric(costs, fully_connected=True)
-        cum, _ = mcp.find_costs([s], [g], find_all_ends=True)
-        if not np.isfinite(cum[g]):
-            return None, math.inf
-        return [tuple(p) for p in mcp.traceback(g)], float(cum[g])
+        with self._search_lock:
+            cum, _ = mcp.find_costs([s], [g], find_all_ends=False)   # stops once the goal is settled
+            if not np.isfinite(cum[g]):
+                return None, math.inf
+            return np.asarray(mcp.traceback(g), dtype=np.float64), float(cum[g])
 
     # --- waypoints ----------------------------------------------------------------------
     def simplify(self, costmap: Costmap, cost: np.ndarray, raw: np.ndarray) -> np.ndarray:
@@ -164,14 +177,27 @@ class GlobalPlanner:
         replaces, + a margin) followed by checked Chaikin smoothing."""
         if len(raw) <= 2:
             return raw
-        raw_cost = costmap.segment_costs(raw, cost).astype(int)  # per half-cell sample, roughly
-        per_point = costmap.cells_cost(*costmap.grid.world_to_cells(raw[:, 0], raw[:, 1]), cost=cost).astype(int)
+        grid = costmap.grid
+        per_point = costmap.cells_cost(*grid.world_to_cells(raw[:, 0], raw[:, 1]), cost=cost).astype(int)
         margin = self.config.los_cost_margin
-        del raw_cost
+        # fractional cell coordinates of the route (inside the map), so a line-of-sight check is
+        # a handful of numpy operations on its samples, not a general polyline query
+        ox, oy, yaw = grid.origin
+        dx, dy = raw[:, 0] - ox, raw[:, 1] - oy
+        if yaw:
+            cy_, sy_ = math.cos(-yaw), math.sin(-yaw)
+            dx, dy = cy_ * dx - sy_ * dy, sy_ * dx + cy_ * dy
+        fr, fc = dy / grid.resolution, dx / grid.resolution
+        h, w = cost.shape
+        flat = cost.ravel()
 
         def ok(i: int, j: int) -> bool:
             limit = min(int(per_point[i:j + 1].max()) + margin, INSCRIBED - 1)
-            return int(costmap.segment_costs(raw[[i, j]], cost).max()) <= limit
+            n = int(math.ceil(2.0 * math.hypot(fr[j] - fr[i], fc[j] - fc[i]))) + 1
+            t = np.linspace(0.0, 1.0, n + 1)
+            rows = np.clip((fr[i] + t * (fr[j] - fr[i])).astype(np.int64), 0, h - 1)
+            cols = np.clip((fc[i] + t * (fc[j] - fc[i])).astype(np.int64), 0, w - 1)
+            return int(flat[rows * w + cols].max()) <= limit
 
         keep = [0]
         i, n = 0, len(raw)
