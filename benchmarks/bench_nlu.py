@@ -66,8 +66,7 @@ def main() -> int:
     snips_s = time.perf_counter() - t
     per_ex_epoch = rnn_s / (len(subset) * 3)
     print(f"train HRNN on {len(subset)} examples x 3 epochs: {rnn_s:.1f} s "
-          f"({per_ex_epoch * 1e3:.2f} ms per example-epoch -> full {len(train)} x {FitConfig.epochs} epochs "
-          f"~{per_ex_epoch * len(train) * FitConfig.epochs:.0f} s)")
+          f"({per_ex_epoch * 1e3:.2f} ms per example-epoch; the full set batches by length better)")
     print(f"train Snips on {len(subset)} examples: {snips_s:.1f} s")
     manifest = json.loads((CHECKPOINT_DIR / "manifest.json").read_text())
     print(f"last full training (manifest): {manifest['train_seconds']}  "

@@ -67,6 +67,9 @@ def test_snips_compat_fit_persist_load_roundtrip(tmp_path: Path) -> None:
         assert (a.act, a.slots) == (b.act, b.slots)
         assert abs(a.confidence - b.confidence) < 1e-6
     assert loaded.parse("could you take me to the clinic").slots == {"room": "healthcare"}
+    again = SnipsNLU.train(exs, seed=1)  # same data + seed -> same engine
+    for text in ("take me to the shop", "hello there", "blah"):
+        assert again.parse(text).probs == eng.parse(text).probs
 
 
 def test_snips_none_intent_rejects_unrelated_requests() -> None:

@@ -100,12 +100,14 @@ class _Generator:
     def _templates(self, act_spec: dict[str, Any]) -> Iterator[tuple[str, str, int | None, str]]:
         """(kind, template, politeness, group) with wrappers applied to every request phrase."""
         frac = float(act_spec.get("wrapper_fraction", 1.0))
-        for vp in act_spec.get("vps", []):
+        vps = act_spec.get("vps", [])
+        for vp in vps:
             for pol, wrappers in self.spec["wrappers"].items():
                 for w in wrappers:
                     if frac < 1.0 and self.rng.random() > frac:
                         continue
-                    yield "vp", w + "\x00" + vp, int(pol), f"vp:{vp}"
+                    # CV groups: by phrase where an act has many, else by wrapper (Move/Turn: one vp)
+                    yield "vp", w + "\x00" + vp, int(pol), f"vp:{vp}" if len(vps) >= 5 else f"w:{w}"
         for pol, phrases in (act_spec.get("phrases") or {}).items():
             for p in phrases:
                 yield "phrase", p, (None if pol == "na" else int(pol)), f"ph:{p}"
