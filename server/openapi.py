@@ -126,10 +126,13 @@ def _to_oas30(schema: Any) -> Any:
 def _parameters(spec: RouteSpec) -> list[dict[str, Any]]:
     params = [{"name": name, "in": "path", "required": True, "schema": {"type": "string"}}
               for name in re.findall(r"\{(\w+)\}", spec.path)]
-    if spec.query is not None:
+    if spec.query is not None:   # each parameter's schema from the query model: types, bounds, patterns
+        props = spec.query.model_json_schema().get("properties", {})
+        required = set(spec.query.model_json_schema().get("required", []))
         for name, info in spec.query.model_fields.items():
-            kind = "string" if info.annotation in (str, str | None) else "number"
-            params.append({"name": name, "in": "query", "required": False, "schema": {"type": kind},
+            schema = {k: v for k, v in _to_oas30(props.get(name, {})).items() if k not in ("title", "default")}
+            schema.pop("nullable", None)   # an absent parameter is the "null" here
+            params.append({"name": name, "in": "query", "required": name in required, "schema": schema,
                            "description": info.description or ""})
     return params
 
