@@ -1,6 +1,7 @@
 """Navigation figures on this machine: planning on the lab map (compiled MCP vs plain-Python
-A*), costmap build (lab, shared warehouse), localizer update per scan, and the 12 department
-pairs driven on the pybullet sim (time and path length)."""
+A*), costmap build (lab, shared warehouse), localizer update per scan, localizer accuracy on
+the sim with odometry noise, and the 12 department pairs driven on the pybullet sim (time, path
+length, control-loop rate)."""
 from __future__ import annotations
 
 import itertools
@@ -35,12 +36,15 @@ def bench_planning(config: NavConfig) -> None:
     planner = GlobalPlanner(config.planner)
     pts = [(l["x"], l["y"]) for l in LOCS["locations"]] + [(LOCS["start"]["x"], LOCS["start"]["y"])]
     pairs = list(itertools.permutations(pts, 2))
-    planner.plan(cm, *pairs[0])  # warm the caches (labels, traversal costs)
-    fast, search_only, slow = [], [], []
+    planner.plan(cm, *pairs[0])  # warm the caches (labels, traversal costs, MCP graph)
+    fast, cold, search_only, slow = [], [], [], []
     costs = traversal_costs(cm.cost, planner.config)
     for rep in range(3):
         for s, g in pairs:
             fast.append(planner.plan(cm, s, g).planning_ms)
+            if rep == 0:  # the first plan after a costmap change rebuilds the cost array and graph
+                planner._cache.clear()
+                cold.append(planner.plan(cm, s, g).planning_ms)
             sc, gc = grid.world_to_cell(*s), grid.world_to_cell(*g)
             t0 = time.perf_counter()
             planner._search(costs, sc, gc)
@@ -51,7 +55,8 @@ def bench_planning(config: NavConfig) -> None:
                 slow.append((time.perf_counter() - t0) * 1000)
     print(f"lab map {grid.width}x{grid.height} @ {grid.resolution} m, {len(pairs)} location pairs")
     print(f"  plan (MCP + waypoints), ms      {stats(fast)}")
-    print(f"  MCP search only, ms             {stats(search_only)}")
+    print(f"  plan after a costmap change, ms {stats(cold)}")
+    print(f"  MCP search only (new graph), ms {stats(search_only)}")
     print(f"  plain-Python A*, ms             {stats(slow)}")
     print(f"  speed-up of the search (median) {np.median(slow) / np.median(search_only):.1f}x")
 
@@ -100,6 +105,45 @@ def bench_localizer(config: NavConfig) -> None:
           f"{stats(times)}")
 
 
+def bench_localizer_sim(config: NavConfig, time_scale: float = 15.0, noise: float = 0.03) -> None:
+    """The tracking test's route on the sim with odometry noise: estimate vs ground truth."""
+    try:
+        from server.backends.sim import SimBackend
+        from server.goals import Goal
+        from server.navigation.navigator import Navigator
+    except ImportError as exc:
+        print(f"localizer on the sim skipped: {exc}")
+        return
+    locs = {l["id"]: l for l in LOCS["locations"]}
+    start = Pose2D(LOCS["start"]["x"], LOCS["start"]["y"], LOCS["start"]["theta"])
+    backend = SimBackend(ROOT / "data" / "maps" / "lab.yaml", start, time_scale=time_scale, odom_noise=noise)
+    backend.start()
+    nav = Navigator(backend, backend.grid, config)
+    nav.start()
+    nav.set_initial_pose(Pose2D(start.x + 0.25, start.y - 0.17, start.theta + math.radians(10)), 0.3, 0.2)
+    errors, odo, statuses = [], [], []
+    try:
+        for lid in ("education", "retail", "healthcare"):
+            loc = locs[lid]
+            goal = nav.go_to_pose(Pose2D(loc["x"], loc["y"], loc["theta"]), Goal(kind="navigate", target={}))
+            while not goal.wait(0.02):
+                t = backend.time()
+                o, truth = backend.get_robot_position(), backend.get_true_position()
+                if t > 10.0 and backend.time() == t:
+                    est = nav.localizer.pose(o)
+                    errors.append(math.hypot(est.x - truth.x, est.y - truth.y) * 100)
+                    odo.append(math.hypot(o.x - truth.x, o.y - truth.y) * 100)
+            statuses.append(goal.status)
+        rate = nav.cycles / max(backend.time(), 1e-9)
+        print(f"localizer on the sim (odometry noise {noise}, time scale {time_scale}, start off by 0.3 m / 10 deg), "
+              f"goals {statuses}, {backend.time():.0f} robot s, control loop {rate:.1f} cycles per robot s")
+        print(f"  estimate error after 10 s, cm  {stats(errors)}  max {max(errors):.1f}")
+        print(f"  raw odometry error, cm         {stats(odo)}  max {max(odo):.1f}")
+    finally:
+        nav.shutdown()
+        backend.shutdown()
+
+
 def bench_tour(config: NavConfig, time_scale: float = 15.0) -> None:
     try:
         from server.backends.sim import SimBackend
@@ -133,6 +177,8 @@ def bench_tour(config: NavConfig, time_scale: float = 15.0) -> None:
                   f"{err:.3f} m / {dth:.1f} deg  collisions {backend.collision_count()}")
             todo.remove(pair)
             here = pair[1]
+        print(f"  control loop {nav.cycles / max(backend.time(), 1e-9):.1f} cycles per robot s "
+              f"(target {config.controller.frequency_hz:.0f})")
     finally:
         nav.shutdown()
         backend.shutdown()
@@ -143,6 +189,7 @@ def main() -> int:
     bench_planning(config)
     bench_costmaps(config)
     bench_localizer(config)
+    bench_localizer_sim(config)
     bench_tour(config)
     return 0
 

@@ -42,6 +42,12 @@ controller:
   blocked_retries: 6          # replans when the way ahead is blocked before aborting
   blocked_wait_s: 1.0         # wait between blocked replans (robot time)
   progress_timeout_s: 30.0    # abort if the robot does not get 0.1 m closer for this long
+  recovery_enabled: true      # before giving up a blocked goal: clear the obstacle marks, back up, turn around
+  recovery_after_retries: 3   # ...after this many blocked replans (once per goal), then replan again
+  recovery_backup_m: 0.15     # back up this far, only if the costmap behind the robot is free
+  recovery_backup_speed: 0.1
+  recovery_spin_rad: 3.1416   # turn in place this far so the lasers see the sectors they missed
+  recovery_spin_speed: 0.6    # rad/s (capped by the move config's max_vel_theta)
 localizer:
   mode: amcl                  # "amcl" (particle filter on the scan) or "odometry" (trust odometry)
   scan_source: laser          # scan used for localization: "laser" or "depth"

@@ -202,9 +202,34 @@ def test_no_route_left_aborts_with_reason(setup):
     robot.add_box(*world_xy(grid, 4.0, 1.0), 1.1)
     robot.add_box(*world_xy(grid, 4.0, 4.0), 1.1)
     gx, gy = world_xy(grid, 6.0, 2.5)
-    goal = run(nav, Pose2D(gx, gy, 0.0), timeout=120)
+    turned = []
+    goal = nav.go_to_pose(Pose2D(gx, gy, 0.0), Goal(kind="navigate", target={}))
+    while not goal.wait(0.01):
+        turned.append(robot.get_true_position().theta)
+    assert goal.wait(120), goal.as_dict()
     assert goal.status == "aborted" and "blocked" in goal.reason
+    # the recovery ran first: marks cleared, backed up (free behind), turned around to look
+    assert "after recovery: cleared the obstacle marks; backed up" in goal.reason, goal.reason
+    assert "turned" in goal.reason and max(turned) - min(turned) > 2.5
     assert robot.collisions == 0
+
+
+def test_recovery_does_not_back_into_a_wall():
+    from server.navigation.costmap import Costmap
+    from server.navigation.recovery import Recovery, RecoveryConfig
+    grid = two_rooms()
+    cm = Costmap(grid, NavConfig.load().costmap)
+    cfg = RecoveryConfig(backup_m=0.15, backup_speed=0.1, spin_rad=math.pi, spin_speed=0.5)
+    x, y = world_xy(grid, 0.45, 2.5)   # 0.45 m in front of the west wall, facing east
+    near_wall = Recovery(cfg, cm, Pose2D(x, y, 0.0), 0.0)
+    assert near_wall.step(Pose2D(x, y, 0.0), 0.1) == (0.0, 0.0, 0.5)       # straight to the spin
+    assert "could not back up" in near_wall.log[-1]
+    x, y = world_xy(grid, 2.0, 2.5)
+    free = Recovery(cfg, cm, Pose2D(x, y, 0.0), 0.0)
+    assert free.step(Pose2D(x, y, 0.0), 0.1) == (-0.1, 0.0, 0.0)            # backs up first
+    assert free.step(Pose2D(x - 0.16, y, 0.0), 2.0) == (0.0, 0.0, 0.5)      # then turns
+    assert free.step(Pose2D(x - 0.16, y, 1.6), 5.0) == (0.0, 0.0, 0.5) and not free.done
+    assert free.step(Pose2D(x - 0.16, y, -3.08), 8.0) == (0.0, 0.0, 0.0) and free.done   # 3.2 rad turned
 
 
 def test_cancel_stops_robot(setup):

@@ -67,6 +67,12 @@ class ControllerConfig:
     blocked_retries: int = 6
     blocked_wait_s: float = 1.0
     progress_timeout_s: float = 30.0
+    recovery_enabled: bool = True
+    recovery_after_retries: int = 3
+    recovery_backup_m: float = 0.15
+    recovery_backup_speed: float = 0.1
+    recovery_spin_rad: float = 3.1416
+    recovery_spin_speed: float = 0.6
 
 
 @dataclass

@@ -21,6 +21,7 @@ from server.navigation.costmap import Costmap
 from server.navigation.localizer import Localizer
 from server.navigation.map_io import OccupancyGrid
 from server.navigation.planner import GlobalPlanner, NoPath, Plan
+from server.navigation.recovery import Recovery, RecoveryConfig
 
 __all__ = ["Navigator", "NoPath", "Plan"]
 log = logging.getLogger(__name__)
@@ -52,6 +53,8 @@ class Navigator:
         self.last_scan = None      # the obstacle-layer scan last used (for /map.png)
         self.cycles = 0
         self._lateness = 0.0   # robot s a sleep typically overshoots (see _pace)
+        self._recovery: Recovery | None = None
+        self._recovery_log: str | None = None   # what the goal's recovery did
 
     # --- life cycle ---------------------------------------------------------------------
     def start(self) -> None:
@@ -115,6 +118,7 @@ class Navigator:
             self._blocked_tries, self._next_replan_t = 0, now
             self._best_remaining, self._best_t = plan.length_m, now
             self.follower.set_path(plan.path, pose.theta)
+            self._recovery, self._recovery_log = None, None
             goal.update(status="active", path=[list(p) for p in plan.path], distance_remaining=plan.length_m,
                         elapsed_s=0.0, eta_s=self._eta(plan.length_m))
         return goal
@@ -198,8 +202,19 @@ class Navigator:
         c = self.config.controller
         pose = self.localizer.pose(odom)
         mc = self.backend.get_move_config()
-        cmd = self.follower.step(pose, self._costmap, mc.max_vel_xy, mc.max_vel_theta, mc.max_acc_xy)
         elapsed = now - self._t0
+        if self._recovery is not None:
+            vx, vy, wz = self._recovery.step(pose, now)
+            if not self._recovery.done:
+                self.backend.move(vx, vy, max(-mc.max_vel_theta, min(mc.max_vel_theta, wz)))
+                goal.update(elapsed_s=elapsed)
+                return
+            self.backend.stop_move()
+            self._recovery_log = "; ".join(self._recovery.log)
+            self._recovery = None
+            self._replan(goal, pose, now, blocked=True)
+            return
+        cmd = self.follower.step(pose, self._costmap, mc.max_vel_xy, mc.max_vel_theta, mc.max_acc_xy)
         if cmd.done:
             self.backend.stop_move()
             goal.update(distance_remaining=0.0, elapsed_s=elapsed, eta_s=0.0)
@@ -231,20 +246,38 @@ class Navigator:
         except NoPath as exc:
             self._blocked_tries += 1
             self._next_replan_t = now + c.blocked_wait_s
-            if self._blocked_tries > c.blocked_retries:
-                self._abort(f"the way is blocked and no other route is free: {exc.reason}"
-                            if blocked else exc.reason)
+            if not self._recover(pose, now) and self._blocked_tries > c.blocked_retries:
+                self._abort(self._with_recovery(f"the way is blocked and no other route is free: {exc.reason}"
+                                                if blocked else exc.reason))
             return
         self.follower.set_path(plan.path, self._target.theta)
         if blocked:  # counted until the robot makes progress on the new route
             self._blocked_tries += 1
             self._next_replan_t = now + 0.5 * c.blocked_wait_s
+            if self._recover(pose, now):
+                return
             if self._blocked_tries > c.blocked_retries:
-                self._abort("the way is blocked by an obstacle and the routes around it are blocked too")
+                self._abort(self._with_recovery(
+                    "the way is blocked by an obstacle and the routes around it are blocked too"))
                 return
         self._best_remaining, self._best_t = plan.length_m, now
         goal.update(path=[list(p) for p in plan.path], distance_remaining=plan.length_m,
                     elapsed_s=now - self._t0, eta_s=self._eta(plan.length_m))
+
+    def _recover(self, pose: Pose2D, now: float) -> bool:
+        """Start the recovery behaviour (once per goal) when the blocked replans have reached
+        `recovery_after_retries`; True if it started."""
+        c = self.config.controller
+        if not c.recovery_enabled or self._recovery_log is not None or self._blocked_tries < c.recovery_after_retries:
+            return False
+        self.backend.stop_move()
+        self._recovery = Recovery(RecoveryConfig(c.recovery_backup_m, c.recovery_backup_speed, c.recovery_spin_rad,
+                                                 c.recovery_spin_speed), self._costmap, pose, now)
+        self._recovery_log = ""
+        return True
+
+    def _with_recovery(self, reason: str) -> str:
+        return f"{reason} (after recovery: {self._recovery_log})" if self._recovery_log else reason
 
     def _abort(self, reason: str) -> None:
         with self._lock:
