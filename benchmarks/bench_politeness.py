@@ -59,16 +59,17 @@ def main() -> int:
     vocab = Vocab.build(texts)
     cfg = RNNConfig(len(vocab))
     data = Encoded.of(vocab, texts, targets)
+    n_pre = min(len(texts), 800)  # a timed sample; the epoch time is scaled to the whole corpus
     t = time.perf_counter()
-    model = train(data, cfg, FitConfig(epochs=1), progress=False)
-    pre_epoch = time.perf_counter() - t
-    n_ft = min(len(scen), 1000)
+    model = train(Encoded.of(vocab, texts[:n_pre], targets[:n_pre]), cfg, FitConfig(epochs=1), progress=False)
+    pre_epoch = (time.perf_counter() - t) * len(texts) / n_pre
+    n_ft = min(len(scen), 300)
     sample = Encoded.of(vocab, [e.text for e in scen[:n_ft]], [0.8 * e.label for e in scen[:n_ft]])
     t = time.perf_counter()
     train(sample, cfg, FitConfig(epochs=1), init=model, rehearse=data, progress=False)
     ft_per_item = (time.perf_counter() - t) / max(n_ft, 1)
     est = pipeline.PRE.epochs * pre_epoch + pipeline.FINE.epochs * pipeline.MAX_SCENARIO * ft_per_item
-    print(f"training: one pre-training epoch over {len(texts)} texts {pre_epoch:.1f} s; fine-tuning "
+    print(f"training: one pre-training epoch over {len(texts)} texts ~{pre_epoch:.1f} s; fine-tuning "
           f"{1000 * ft_per_item:.1f} ms per scenario example (with rehearsal); the recipe "
           f"({pipeline.PRE.epochs} + {pipeline.FINE.epochs} epochs) ~ {est:.0f} s + the linear head; "
           f"last full run: {pred.manifest.get('train_seconds', '?')} s")

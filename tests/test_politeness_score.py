@@ -5,6 +5,8 @@ from __future__ import annotations
 import threading
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from dialogue.politeness import get_scorer, score, score_many
 
@@ -90,3 +92,10 @@ def test_class_comes_from_manifest_thresholds() -> None:
     for text in ("show me the shop", "can you show me the shop", "thanks a lot"):
         out = score(text)
         assert out["politeness"] == s.thresholds.classify(out["dop"])
+
+
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.text(max_size=400))
+def test_any_text_gives_a_valid_answer(text: str) -> None:
+    out = score(text)
+    assert -1.0 <= out["dop"] <= 1.0 and out["politeness"] in (-1, 0, 1)
