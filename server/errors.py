@@ -81,6 +81,8 @@ def from_validation_error(exc: ValidationError) -> ApiError:
         message = f"{where} is not a known field."
     elif kind == "string_pattern_mismatch":
         message = f"{where} has characters or a form that is not accepted."
+    elif kind == "float_type" and type(first.get("input")) is int:  # an integer beyond any float
+        return ApiError(400, "out_of_range", f"{where} is a number far out of range.", field)
     else:
         message = f"{where}: {msg[:1].lower() + msg[1:]}."
     return ApiError(400, _PYDANTIC_CODES.get(kind, "invalid_value"), message, field)
