@@ -34,8 +34,10 @@ def runtime() -> Runtime:
     return current_app.extensions["polinav"]
 
 
-def _reject_constant(name: str) -> Any:
-    raise ValueError(f"{name} is not allowed in JSON; numbers must be finite")
+def _constant(name: str) -> float:
+    """NaN/Infinity literals (not JSON, but what JavaScript and Python send) as floats, so the
+    model refuses them as `not_finite` naming the field instead of a field-less malformed_json."""
+    return float(name)
 
 
 def parse_body(model: type[M]) -> M:
@@ -50,7 +52,7 @@ def parse_body(model: type[M]) -> M:
             raise ApiError(415, "unsupported_media_type",
                            "Send the body as JSON with 'Content-Type: application/json'.")
         try:
-            data = json.loads(raw, parse_constant=_reject_constant)
+            data = json.loads(raw, parse_constant=_constant)
         except UnicodeDecodeError:
             raise ApiError(400, "malformed_json", "The body is not UTF-8 text.") from None
         except RecursionError:
