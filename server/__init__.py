@@ -72,6 +72,7 @@ def create_app(config: ServerConfig | None = None, backend: RobotBackend | None 
     app = Flask("polinav")
     app.config["MAX_CONTENT_LENGTH"] = config.max_content_length
     app.json.sort_keys = False
+    app.url_map.merge_slashes = False   # "/locations//x" is a 404 in the error shape, not an HTML 308
     app.extensions["polinav"] = Runtime(config=config, backend=backend, state=state_mgr, motion=motion_mgr,
                                         locations=locations, grid=grid, navigator=navigator)
     for bp in (system.bp, robot.bp, motion.bp, nav_routes.bp, state.bp, world.bp, media.bp):
