@@ -17,12 +17,12 @@ from scipy import ndimage
 
 from server.navigation.map_io import OccupancyGrid
 
-MAX_FIELD_CELLS = 8_000_000   # finer fields than this (huge maps) fall back to the map's own resolution
+MAX_FIELD_CELLS = 4_000_000   # finer fields than this (huge maps) fall back to the map's own resolution
 
 
 class LikelihoodField:
     def __init__(self, grid: OccupancyGrid, sigma_hit: float, z_hit: float, z_rand: float, range_max: float,
-                 sigma_free: float, max_dist: float = 1.0, upsample: int = 2) -> None:
+                 sigma_free: float, max_dist: float = 1.0, upsample: int = 2, free_weight: float = 1.0) -> None:
         up = max(1, int(upsample))
         if grid.height * grid.width * up * up > MAX_FIELD_CELLS:
             up = 1
@@ -32,25 +32,25 @@ class LikelihoodField:
         self.res = grid.resolution / up
         self.origin = grid.origin
         self.shape = walls.shape
+        n = walls.size
         # distance from a (sub)cell centre to the nearest wall face, half a (sub)cell before its centre
-        dist = ndimage.distance_transform_edt(~walls) * self.res - 0.5 * self.res
-        dist = np.clip(dist, 0.0, max_dist)
-        hit = z_hit * np.exp(-0.5 * (dist / sigma_hit) ** 2) + z_rand / max(range_max, 1e-3)
-        self.hit = np.log(hit).astype(np.float32).ravel()
-        free = 1.0 - 0.95 * np.exp(-0.5 * (dist / max(sigma_free, 1e-3)) ** 2)
-        self.free = np.log(free).astype(np.float32).ravel()
-        self._stacked: tuple[float, np.ndarray] | None = None
+        dist = ndimage.distance_transform_edt(~walls).astype(np.float32) * np.float32(self.res) - np.float32(0.5 * self.res)
+        np.clip(dist, 0.0, max_dist, out=dist)
+        # one table [free_weight * free | hit | zeros]: every lookup of a scan is one gather
+        self.table = np.zeros(3 * n, dtype=np.float32)
+        g = np.exp(-0.5 * (dist / np.float32(max(sigma_free, 1e-3))) ** 2)
+        self.table[:n] = np.float32(free_weight) * np.log1p(np.float32(-0.95) * g).ravel()
+        g = np.exp(-0.5 * (dist / np.float32(sigma_hit)) ** 2)
+        self.table[n:2 * n] = np.log(np.float32(z_hit) * g + np.float32(z_rand / max(range_max, 1e-3))).ravel()
+        self.free, self.hit = self.table[:n], self.table[n:2 * n]   # views (log-likelihoods)
 
-    def stacked(self, free_weight: float, samples: int, hit: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """One table [free_weight * free | hit | zeros] and, per beam, the offsets of its `samples`
-        free-space points and its end point (into the zeros for a beam without a return)."""
-        if self._stacked is None or self._stacked[0] != free_weight:
-            table = np.concatenate([np.float32(free_weight) * self.free, self.hit, np.zeros_like(self.hit)])
-            self._stacked = (free_weight, table)
+    def offsets(self, samples: int, hit: np.ndarray) -> np.ndarray:
+        """Per beam, the table offsets of its `samples` free-space points and of its end point
+        (into the zeros for a beam without a return)."""
         n = self.hit.size
-        offsets = np.zeros((hit.size, samples + 1), dtype=np.int64)
-        offsets[:, samples] = np.where(hit, n, 2 * n)
-        return self._stacked[1], offsets
+        out = np.zeros((hit.size, samples + 1), dtype=np.int64)
+        out[:, samples] = np.where(hit, n, 2 * n)
+        return out
 
     def index(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
         """Flat field index of map points (clipped to the border, which is wall or unknown)."""

@@ -45,7 +45,7 @@ class Localizer:
         self.rng = np.random.default_rng(seed)
         c = self.config
         self.field = LikelihoodField(grid, c.sigma_hit, c.z_hit, c.z_rand, c.range_max, c.sigma_free,
-                                     c.likelihood_max_dist, c.field_upsample)
+                                     c.likelihood_max_dist, c.field_upsample, c.free_space_weight)
         self._free = (~grid.occupied & ~grid.unknown).ravel()
         self._lock = threading.RLock()
         self.particles = np.zeros((c.num_particles, 3))
@@ -150,7 +150,7 @@ class Localizer:
         dist = np.empty((beams.size, k + 1), dtype=np.float32)
         dist[:, :k] = scan.range_min + end[:, None] * (np.arange(1, k + 1) / max(k, 1))[None, :]
         dist[:, k] = np.where(hit[beams], r, 0.0)
-        table, offsets = self.field.stacked(c.free_space_weight, k, hit[beams])
+        table, offsets = self.field.table, self.field.offsets(k, hit[beams])
         p = self.particles.astype(np.float32)
         ang = p[:, 2:3] + (scan.angle_min + scan.angle_increment * beams).astype(np.float32)[None, :]
         xs = p[:, 0, None, None] + dist[None] * np.cos(ang)[:, :, None]
