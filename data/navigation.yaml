@@ -20,6 +20,7 @@ planner:
   goal_tolerance_cells: 0     # plan to a nearby free cell when the goal cell is in the inflation band
   smoothing_iterations: 2     # Chaikin corner cutting passes after line-of-sight pruning
   los_cost_margin: 20         # a shortcut may not cross cells costlier than the path it replaces + this
+  los_max_cost: 200           # ...nor above this (~5 cm beyond the inscribed radius) unless the grid route is (doorways)
   path_spacing: 0.05          # resampled path spacing for the controller
 controller:
   frequency_hz: 15.0

@@ -42,6 +42,7 @@ class PlannerConfig:
     goal_tolerance_cells: int = 0
     smoothing_iterations: int = 2
     los_cost_margin: int = 20
+    los_max_cost: int = 200
     path_spacing: float = 0.05
 
 

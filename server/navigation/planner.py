@@ -172,6 +172,13 @@ class GlobalPlanner:
             return np.asarray(mcp.traceback(g), dtype=np.float64), float(cum[g])
 
     # --- waypoints ----------------------------------------------------------------------
+    def _limit(self, route_max: int) -> int:
+        """Highest cost a shortcut may cross: the replaced stretch's own maximum + the margin,
+        but not above `los_max_cost` unless the grid route itself goes there (a doorway) —
+        the shortcut keeps a clearance above the inscribed radius for localization error."""
+        c = self.config
+        return min(route_max + c.los_cost_margin, max(route_max, c.los_max_cost), INSCRIBED - 1)
+
     def simplify(self, costmap: Costmap, cost: np.ndarray, raw: np.ndarray) -> np.ndarray:
         """Line-of-sight pruning (a shortcut may not be costlier than the stretch of route it
         replaces, + a margin) followed by checked Chaikin smoothing."""
@@ -179,7 +186,6 @@ class GlobalPlanner:
             return raw
         grid = costmap.grid
         per_point = costmap.cells_cost(*grid.world_to_cells(raw[:, 0], raw[:, 1]), cost=cost).astype(int)
-        margin = self.config.los_cost_margin
         # fractional cell coordinates of the route (inside the map), so a line-of-sight check is
         # a handful of numpy operations on its samples, not a general polyline query
         ox, oy, yaw = grid.origin
@@ -192,7 +198,7 @@ class GlobalPlanner:
         flat = cost.ravel()
 
         def ok(i: int, j: int) -> bool:
-            limit = min(int(per_point[i:j + 1].max()) + margin, INSCRIBED - 1)
+            limit = self._limit(int(per_point[i:j + 1].max()))
             n = int(math.ceil(2.0 * math.hypot(fr[j] - fr[i], fc[j] - fc[i]))) + 1
             t = np.linspace(0.0, 1.0, n + 1)
             rows = np.clip((fr[i] + t * (fr[j] - fr[i])).astype(np.int64), 0, h - 1)
@@ -218,7 +224,7 @@ class GlobalPlanner:
             keep.append(lo)
             i = lo
         pts = raw[keep]
-        limit = min(int(per_point.max()) + margin, INSCRIBED - 1)
+        limit = self._limit(int(per_point.max()))
         for _ in range(self.config.smoothing_iterations):
             if len(pts) < 3:
                 break
