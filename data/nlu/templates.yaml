@@ -130,6 +130,11 @@ acts:
       - [i want to learn something, education, 0]
       - [i am here for the training, education, 0]
       - [i am here for the course, education, 0]
+      - [i would like to learn something, education, 0]
+      - [i want to study, education, 0]
+      - [where can i take a class, education, 0]
+      - [i need a holiday, tourism, 0]
+      - [where can i go shopping, retail, 0]
       - [could you help me find a doctor please, healthcare, 1]
       - [could you show me where i can buy something, retail, 1]
       - [find me a doctor now, healthcare, -1]
@@ -261,7 +266,10 @@ acts:
           "cancel", "cancel that", "stop there is someone", "stop there is an obstacle",
           "stop you are going to hit something", "mind the people", "look out", "stopp",
           "stahp", "wait up", "hold up", "wait for me", "not so fast", "stop going",
-          "dont go", "stop the navigation", "cancel the tour"]
+          "dont go", "stop the navigation", "cancel the tour", "careful there is a wall",
+          "careful theres a table", "watch out theres a person", "careful you will hit the box",
+          "mind the chair", "careful someone is there", "look out there is a child",
+          "watch out for the door", "careful you are too close", "wait there is something in the way"]
       -1: ["stop it", "stop now", "just stop", "stop already", "stop right now",
            "i said stop", "stop you idiot", "wait damn it", "stop stop stop now",
            "freeze now", "halt immediately", "stop that right now"]

@@ -58,7 +58,11 @@ def main(argv: list[str] | None = None) -> int:
     if args.utterance:
         return run(args.utterance, out.write)
     stdin = io.TextIOWrapper(sys.stdin.buffer, encoding="utf-8", errors="replace", newline="\n")
-    return run(stdin, out.write)
+    try:
+        return run(stdin, out.write)
+    except BrokenPipeError:  # the reader went away (e.g. `| head`): a normal end, not an error
+        sys.stderr.close()
+        return 0
 
 
 if __name__ == "__main__":
