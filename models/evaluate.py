@@ -1,21 +1,11 @@
-"""`make eval`: evaluate every model (held-out split, cross-validation) and print the tables.
-Each model package has a `evaluate` module with `main(argv)`; they run in this order."""
+"""`make eval`: evaluate every model (held-out split, cross-validation) and print the tables."""
 from __future__ import annotations
 
-import importlib
 import sys
+
+from models.stages import run_stages
 
 STAGES = ["models.nlu.evaluate", "models.politeness.evaluate"]
 
-
-def main(argv: list[str] | None = None) -> int:
-    for name in STAGES:
-        print(f"== {name}", flush=True)
-        rc = importlib.import_module(name).main(argv or [])
-        if rc:
-            return rc
-    return 0
-
-
 if __name__ == "__main__":
-    sys.exit(main(sys.argv[1:]))
+    sys.exit(run_stages(STAGES, sys.argv[1:]))
