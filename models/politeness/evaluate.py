@@ -5,8 +5,8 @@
    after fine-tuning on the scenario (forgetting), the linear head and the shipped blend; Pearson r
    of the DoP with the normalized score on the held-out folds.
 2. The shipped checkpoint on the held-out scenario split: 3-class accuracy and confusion matrix.
-The linear baselines always run on every fold; the neural models on --rnn-folds of them (each
-fold trains three models: a few minutes per fold on one shared CPU core)."""
+The linear baselines always run on every fold; the neural models on --rnn-folds of them (3 by
+default; each fold trains two RNNs and a head: ~3 minutes per fold on a free core)."""
 from __future__ import annotations
 
 import argparse
@@ -34,9 +34,10 @@ def parse(argv: list[str]) -> argparse.Namespace:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--corpus", default=None, help="wikipedia.annotated.csv (default as in train)")
     ap.add_argument("--folds", type=int, default=10)
-    ap.add_argument("--rnn-folds", type=int, default=None, help="neural models on the first N folds (default all)")
+    ap.add_argument("--rnn-folds", type=int, default=3, help="neural models on the first N folds (default 3, "
+                    "a bounded `make eval`; 10 for the published figures)")
     ap.add_argument("--no-neural", action="store_true", help="linear baselines only (seconds)")
-    ap.add_argument("--workers", type=int, default=1, help="folds in parallel processes (1 thread each)")
+    ap.add_argument("--workers", type=int, default=2, help="folds in parallel processes (1 thread each)")
     ap.add_argument("--subset", type=int, default=None, help="use N corpus requests (smoke runs)")
     ap.add_argument("--quick", action="store_true", help="tiny epochs (checks the code runs, not the figures)")
     ap.add_argument("--json", type=Path, default=None, help="also write the figures here")
