@@ -10,8 +10,11 @@ Needs hypothesis <= 6.170.9: hypothesis-jsonschema 0.23.1 (what schemathesis 3.3
 """
 from __future__ import annotations
 
+import json
+
 import pytest
 import requests
+from jsonschema import Draft4Validator
 
 schemathesis = pytest.importorskip("schemathesis")
 from hypothesis import HealthCheck, Phase, given, settings  # noqa: E402
@@ -71,6 +74,24 @@ def check_error_shape(response: requests.Response) -> None:
     assert body["error"]["field"] is None or isinstance(body["error"]["field"], str), body
 
 
+def query_conforms(op, query: dict) -> bool:
+    """Whether a query string, as the server receives it (text; numbers read as JSON), still
+    fits the documented parameters: a query string cannot tell 358 from "358"."""
+    documented = {p.name: p.definition.get("schema", {}) for p in op.iter_parameters() if p.location == "query"}
+    for key, value in query.items():
+        if key not in documented:
+            return False
+        for text in (value if isinstance(value, list) else [value]):
+            try:
+                parsed = json.loads(text) if isinstance(text, str) else text
+            except ValueError:
+                parsed = text
+            if not Draft4Validator(documented[key]).is_valid(parsed) and not Draft4Validator(
+                    documented[key]).is_valid(text):
+                return False
+    return True
+
+
 def test_every_documented_route_is_fuzzed(schema):
     documented = {(r.ok().method.upper(), r.ok().path) for r in schema.get_all_operations()}
     assert len(documented) == len(OPERATIONS)   # nothing in the document is left out
@@ -118,6 +139,8 @@ def test_fuzz_operation(schema, srv, method, path):
         # no body, or a JSON null (requests' json=None sends nothing), is an empty body: `{}`,
         # valid for /motion/stop and /state/reset
         sent = parts - ({"body"} if case.body is None or isinstance(case.body, NotSet) else set())
+        if "query" in sent and query_conforms(op, case.query or {}):
+            sent.discard("query")   # e.g. a number "negated" to the string "358": the same URL
         negated = case.meta is None or any(getattr(case.meta, part) == DataGenerationMethod.negative
                                            for part in sent)
         run(case, CHECKS + ((negative_data_rejection,) if negated else ()))
