@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Installs snips-nlu 0.20.2 into the given venv on Python 3.11 (see docs/snips-nlu-py311.md):
+# Installs snips-nlu 0.20.2 into the given venv on Python 3.11 (see docs/snips-nlu.md):
 # its native parts publish only cp38 wheels, which load through ctypes and run on 3.11 once
 # retagged; snips itself goes in with --no-deps (its pins predate 3.11). Idempotent.
 set -euo pipefail

@@ -1,7 +1,7 @@
 """Make snips-nlu 0.20.2 (unmaintained since 2020) run on Python 3.11 + scikit-learn >= 1.3.
 
 Call `apply()` before any snips engine is fitted or loaded (snips_engine does). Three fixes, each
-small and idempotent (see /work/shared/design/snips-nlu-py311.md for how they were found):
+small and idempotent (docs/snips-nlu.md says how snips is installed on 3.11 and why):
 
 1. `LOG_REG_ARGS["loss"]` is "log", which SGDClassifier dropped in scikit-learn 1.3: use "log_loss".
 2. `sklearn.utils.compute_class_weight` became keyword-only and wants arrays; snips calls it
