@@ -1,6 +1,7 @@
 # polinav — two commands on a fresh clone: `make run` and `make test`.
 # Everything installs into .venv at the repository root, once (a stamp file keeps it quick).
-PY_SYS ?= python3
+# Python 3.11 (torch 2.13.0's CPU wheel and snips' retagged wheels are for 3.11)
+PY_SYS ?= $(shell command -v python3.11 2>/dev/null || echo python3)
 VENV   := .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
@@ -10,7 +11,7 @@ SHELL := /bin/bash
 # pip on these machines warns about absent local index folders; keep the install readable
 QUIET := 2> >(grep -v -e 'is ignored: it is neither' >&2)
 
-.PHONY: run serve chat test bench eval train plots clean-venv help
+.PHONY: run serve test bench eval train examples venv clean-venv help
 
 help:
 	@echo "make run    - server on the simulated Pepper + the chat client"
@@ -19,8 +20,10 @@ help:
 	@echo "make bench  - benchmarks (medians, p95/p99 on this machine)"
 	@echo "make eval   - model evaluation (NLU, politeness)"
 	@echo "make train  - retrain every model from data/ (and ../shared where present)"
+	@echo "make examples - re-record the two example tours (logs + Figure-6 plots) in data/examples/"
 
 $(STAMP): pyproject.toml scripts/install_snips.sh
+	@$(PY_SYS) -c 'import sys; sys.exit(sys.version_info[:2] != (3, 11))' || { echo "polinav needs Python 3.11; '$(PY_SYS)' is $$($(PY_SYS) --version 2>&1). Install python3.11 or run: make PY_SYS=/path/to/python3.11 ..."; exit 1; }
 	@test -x $(PY) || $(PY_SYS) -m venv $(VENV)
 	$(PY) -m pip install -q --upgrade pip $(QUIET)
 	# torch first, pinned: a CPU build that installs from this machine's disk
@@ -50,6 +53,9 @@ eval: $(STAMP)
 
 train: $(STAMP)
 	$(PY) -m models.train
+
+examples: $(STAMP)
+	$(PY) -m scripts.record_dialogue_examples
 
 clean-venv:
 	rm -rf $(VENV)
