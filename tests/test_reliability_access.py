@@ -129,3 +129,20 @@ def test_the_dialogue_client_takes_the_token_from_the_environment(srv, monkeypat
     with pytest.raises(ApiError) as info:
         RobotClient(srv.url).robot()
     assert info.value.status == 401 and "token" in info.value.message.lower()
+
+
+def test_body_limit_holds_over_the_wire_also_chunked(srv):
+    """Flask's test client always knows the length; a real client may stream without one."""
+    def chunks(n: int):
+        yield b'{"text": "'
+        for _ in range(n):
+            yield b"a" * 10_000
+        yield b'"}'
+
+    for data in (chunks(100), b'{"text": "' + b"a" * 2_000_000 + b'"}'):
+        r = srv.post("/speech", json=None, data=data, headers={"Content-Type": "application/json"})
+        assert r.status_code == 413 and r.json()["error"]["code"] == "payload_too_large", r.text[:200]
+    r = srv.post("/speech", json=None, data=(b for b in [b'{"text": "hi there"}']),
+                 headers={"Content-Type": "application/json"})
+    assert r.status_code == 200 and r.json()["text"] == "hi there"
+    assert srv.get("/health").json()["status"] == "ok"
