@@ -2,16 +2,21 @@
 chat endpoints' errors and the command line — against a LIVE robot server (real sim)."""
 from __future__ import annotations
 
+import os
 import socket
 import subprocess
 import sys
+import time
 
 import pytest
+import requests
 
 from dialogue.web.app import create_web_app
+from dialogue.web.auth import COOKIE
 from tests.support.live_server import ROOT, LiveServer, free_port
 
 TOKEN = "web-app-token-55"
+PAGE_TOKEN = "page-token-7Qx2-not-the-robots"
 
 
 @pytest.fixture(scope="module")
@@ -81,14 +86,100 @@ def test_unreachable_server_is_a_502_not_a_crash():
     assert dead.get("/").status_code == 200 and b"polinav" in dead.get("/").data
 
 
-def _cli(*args: str) -> subprocess.CompletedProcess:
+def _leaks_robot_token(r) -> bool:
+    return TOKEN.encode() in r.get_data() or any(TOKEN in v for _k, v in r.headers.items())
+
+
+def test_page_token_gates_every_page_api_and_proxy_request(server):
+    app = create_web_app(server.url, TOKEN, web_token=PAGE_TOKEN)
+    anon = app.test_client()
+    for method, path in (("GET", "/"), ("GET", "/static/app.js"), ("GET", "/web/config"), ("GET", "/web/live"),
+                         ("POST", "/chat/turn"), ("POST", "/chat/reset"), ("GET", "/api/v1/robot"),
+                         ("POST", "/api/v1/motion/move_toward"), ("DELETE", "/api/v1/navigation/goals/current"),
+                         ("GET", "/api/v1/speech/latest.wav"), ("GET", "/nothing-here")):
+        r = anon.open(path, method=method, json={"x": 0.5, "y": 0, "theta": 0})
+        assert r.status_code == 401, (method, path, r.status_code)
+        assert r.get_json()["error"]["code"] == "unauthorized" and "?token=" in r.get_json()["error"]["message"]
+        assert not _leaks_robot_token(r)
+    assert anon.get("/api/v1/robot", headers={"Authorization": f"Bearer {TOKEN}"}).status_code == 401  # robot's ≠ page's
+    assert anon.get("/?token=wrong-token-of-the-same-len").status_code == 401
+    assert anon.get(f"/web/live?token={PAGE_TOKEN}").status_code == 401       # the token in a URL only opens the page
+    assert anon.get("/", headers={"Cookie": f"{COOKIE}={PAGE_TOKEN}"}).status_code == 401   # the cookie is not the token
+    assert server.get("/robot").json()["mode"] == "idle"                      # nothing above reached the robot
+
+    bearer = {"Authorization": f"Bearer {PAGE_TOKEN}"}
+    r = anon.get("/api/v1/robot", headers=bearer)
+    assert r.status_code == 200 and "pose" in r.get_json()
+    assert anon.get("/web/live", headers=bearer).get_json()["connected"] is True
+
+
+def test_page_token_in_the_url_sets_a_strict_httponly_cookie(server):
+    browser = create_web_app(server.url, TOKEN, web_token=PAGE_TOKEN).test_client()
+    r = browser.get(f"/?token={PAGE_TOKEN}")
+    assert r.status_code == 303 and r.headers["Location"] == "/"             # the token leaves the address bar
+    set_cookie = r.headers["Set-Cookie"]
+    assert set_cookie.startswith(f"{COOKIE}=") and "HttpOnly" in set_cookie and "SameSite=Strict" in set_cookie
+    assert PAGE_TOKEN not in set_cookie and TOKEN not in set_cookie
+    for path in ("/", "/static/app.js", "/web/config", "/web/live", "/api/v1/robot", "/api/v1/map/grid.png"):
+        r = browser.get(path)
+        assert r.status_code == 200, path
+        assert not _leaks_robot_token(r), path
+    r = browser.post("/api/v1/navigation/goals", json={"location_id": "nowhere"})
+    assert r.status_code == 404 and r.get_json()["error"]["code"] == "unknown_location"   # forwarded to the robot
+
+
+def test_bad_page_tokens_are_refused_in_code():
+    for bad in ("", "short", "has a space in it", TOKEN):
+        with pytest.raises(ValueError):
+            create_web_app("http://127.0.0.1:1/api/v1", TOKEN, web_token=bad)
+
+
+def _cli(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "dialogue.web", *args], cwd=ROOT, capture_output=True,
-                          text=True, timeout=60)
+                          text=True, timeout=60, env={**os.environ, "POLINAV_WEB_TOKEN": "", **(env or {})})
 
 
-def test_cli_refuses_public_address_taken_port_and_bad_url():
+def test_cli_on_a_public_address_needs_a_page_token(server):
     r = _cli("--host", "0.0.0.0", "--no-chat")
-    assert r.returncode == 2 and "no login" in r.stderr
+    assert r.returncode == 2 and "needs a page token" in r.stderr and "Traceback" not in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1
+    r = _cli("--host", "0.0.0.0", "--public", "--no-chat")                   # the old flag is no way round it
+    assert r.returncode == 2 and "needs a page token" in r.stderr
+    r = _cli("--host", "0.0.0.0", "--no-chat", "--web-token", "short")
+    assert r.returncode == 2 and "at least 12 characters" in r.stderr
+    r = _cli("--host", "0.0.0.0", "--no-chat", env={"POLINAV_TOKEN": TOKEN, "POLINAV_WEB_TOKEN": TOKEN})
+    assert r.returncode == 2 and "differ from the robot token" in r.stderr
+
+    port = free_port()
+    proc = subprocess.Popen([sys.executable, "-m", "dialogue.web", "--host", "0.0.0.0", "--port", str(port),
+                             "--server", server.url, "--no-chat"], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT, text=True,
+                            env={**os.environ, "POLINAV_TOKEN": TOKEN, "POLINAV_WEB_TOKEN": PAGE_TOKEN})
+    try:
+        url = f"http://127.0.0.1:{port}"
+        deadline = time.monotonic() + 30
+        while True:
+            assert proc.poll() is None and time.monotonic() < deadline, "the page server did not start"
+            try:
+                first = requests.get(f"{url}/api/v1/robot", timeout=2)
+                break
+            except requests.ConnectionError:
+                time.sleep(0.2)
+        assert first.status_code == 401 and TOKEN not in first.text
+        http = requests.Session()
+        opened = http.get(f"{url}/?token={PAGE_TOKEN}", timeout=5)             # follows the 303 with the cookie
+        assert opened.status_code == 200 and b"polinav" in opened.content and opened.url == f"{url}/"
+        r = http.get(f"{url}/api/v1/robot", timeout=5)
+        assert r.status_code == 200 and "pose" in r.json() and TOKEN not in r.text
+        assert requests.get(f"{url}/web/live", headers={"Authorization": f"Bearer {PAGE_TOKEN}"},
+                            timeout=5).json()["connected"] is True
+    finally:
+        proc.terminate()
+        out = proc.communicate(timeout=10)[0]
+    assert "/?token=<page token>" in out and PAGE_TOKEN not in out
+
+
+def test_cli_refuses_taken_port_and_bad_url():
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
         sock.listen()

@@ -3,6 +3,7 @@ snapshot the page polls a few times a second, and a proxy of the robot API.
 
 The browser only talks to this app (same origin); robot-API calls under /api/v1/ are forwarded
 to the robot server with the bearer token added here, so the token never reaches the page.
+With a page token (`web_token`, see `dialogue.web.auth`) every request must carry it.
 """
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ from typing import Any
 import requests
 from flask import Flask, Response, jsonify, request, send_from_directory
 
+from dialogue.web.auth import require_page_token, token_problem
 from dialogue.web.chat import ChatHub
 
 STATIC = Path(__file__).with_name("static")
@@ -91,10 +93,16 @@ def _int_arg(name: str) -> int:
 
 
 def create_web_app(server: str, token: str | None = None, hub: ChatHub | None = None,
-                   timeout: float = 5.0) -> Flask:
-    """The page's app over the robot server at `server` (its /api/v1 base URL)."""
+                   timeout: float = 5.0, web_token: str | None = None) -> Flask:
+    """The page's app over the robot server at `server` (its /api/v1 base URL); `token` is the
+    robot's, `web_token` (optional) the page's own login."""
     app = Flask("polinav-web", static_folder=str(STATIC), static_url_path="/static")
     app.config["MAX_CONTENT_LENGTH"] = MAX_BODY
+    if web_token is not None:
+        problem = token_problem(web_token, token)
+        if problem:
+            raise ValueError(problem)
+        require_page_token(app, web_token)
     proxy = RobotProxy(server, token, timeout)
     app.extensions["polinav_web"] = {"proxy": proxy, "hub": hub}
 
