@@ -187,3 +187,18 @@ def test_cli_refuses_taken_port_and_bad_url():
     assert r.returncode == 2 and "cannot listen" in r.stderr and "Traceback" not in r.stderr
     r = _cli("--server", "localhost:5000", "--no-chat")
     assert r.returncode == 2 and "http" in r.stderr
+
+
+def test_stale_models_leave_the_page_running_with_a_clear_chat_error(server):
+    from dialogue.web.chat import ChatHub
+
+    def stale_checkpoint(_text: str) -> dict:
+        raise ValueError("checkpoint models/checkpoints/nlu/hrnn was trained for other labels")
+
+    hub = ChatHub(server.url, TOKEN, nlu=stale_checkpoint, features=stale_checkpoint)
+    assert hub.start() is False and "other labels" in hub.error and "make train" in hub.error
+    web = create_web_app(server.url, TOKEN, hub).test_client()
+    r = web.post("/chat/turn", json={"text": "hello"})
+    assert r.status_code == 503 and "make train" in r.get_json()["error"]["message"]
+    live = web.get("/web/live").get_json()
+    assert live["connected"] is True and live["chat_status"]["ready"] is False

@@ -35,8 +35,10 @@ class ChatHub:
             self._nlu, self._features = self.session.nlu, self.session.features
             self.session.nlu("hello")          # load the models now, not on the first visitor
             self.session.features("hello")
-        except (ImportError, FileNotFoundError, OSError) as exc:
+        except (ImportError, OSError, ValueError, RuntimeError) as exc:   # missing, stale or broken checkpoints
             self.error = f"the dialogue models could not be loaded ({exc}); run `make train`"
+            if self.session is not None:
+                self.session.close()
             self.session = None
             return False
         return True
