@@ -17,7 +17,7 @@ from server.goals import Goal
 
 log = logging.getLogger("polinav.motion")
 MOVE_TO_POLL_S = 0.1          # robot seconds between move_to progress updates
-ARRIVED_M, ARRIVED_RAD = 0.03, math.radians(2.0)  # move_to counts as reached within this
+ARRIVED_M, ARRIVED_RAD = 0.02, math.radians(1.0)  # move_to reached: the contract's <= 2 cm, <= 1 deg
 KEEP_GOALS = 500              # finished goals kept for GET /navigation/goals/{id}
 
 
