@@ -128,7 +128,8 @@ class GlobalPlanner:
         where = f"({goal[0]:.2f}, {goal[1]:.2f})"
         if not grid.in_bounds(*cell):
             xmin, xmax, ymin, ymax = grid.extent()
-            raise NoPath(f"the goal {where} is outside the map (x {xmin:.1f}..{xmax:.1f}, y {ymin:.1f}..{ymax:.1f})")
+            raise NoPath(f"the goal {where} is outside the map, which spans x {xmin:.1f} to {xmax:.1f} m "
+                         f"and y {ymin:.1f} to {ymax:.1f} m")
         if grid.unknown[cell] and costmap.config.unknown_is_obstacle:
             raise NoPath(f"the goal {where} is in unexplored (unknown) space on the map")
         if costmap.static_lethal[cell]:

@@ -38,8 +38,8 @@ def _target(rt: Runtime, body: NavigationGoalRequest) -> tuple[Pose2D, dict[str,
 
 
 def _no_path(exc: Exception) -> ApiError:
-    reason = getattr(exc, "reason", None) or str(exc) or "no path to the goal"
-    return ApiError(409, "no_path", f"No path to the goal: {reason}.".replace("..", "."))
+    reason = (getattr(exc, "reason", None) or str(exc) or "no path to the goal").rstrip(". ")
+    return ApiError(409, "no_path", f"No path to the goal: {reason}.")
 
 
 @bp.post("/navigation/goals")
