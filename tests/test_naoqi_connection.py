@@ -56,6 +56,15 @@ def test_missing_address_is_refused_at_construction():
         NaoqiBackend(None)
 
 
+def test_unknown_options_are_refused_and_sim_options_named_in_a_warning(caplog):
+    with pytest.raises(ValueError, match="unknown naoqi backend option.*call_timout"):
+        NaoqiBackend("tcp://127.0.0.1:9", call_timout=1.0)
+    with caplog.at_level("WARNING", logger="server.backends.naoqi"):
+        NaoqiBackend("tcp://127.0.0.1:9", map_yaml="lab.yaml", odom_noise=0.1)
+    (warning,) = [r for r in caplog.records if r.levelname == "WARNING"]
+    assert "map_yaml" in warning.getMessage() and "odom_noise" in warning.getMessage()
+
+
 def test_robot_killed_mid_motion_then_back(tmp_path):
     proc = FakeRobotProcess(map_yaml=room_map(tmp_path), start=(-0.5, 0.0, 0.0), time_scale=SCALE)
     with proc:
@@ -132,3 +141,47 @@ def test_server_refuses_to_start_without_its_robot_in_one_sentence():
     assert out.returncode == 2
     assert f"cannot reach the robot at {url}" in out.stderr and "Traceback" not in out.stderr
     assert len(out.stderr.strip().splitlines()) == 1, out.stderr
+
+
+def _loaded_by(imports: str, forbidden: tuple[str, ...]) -> list[str]:
+    """Top-level packages in `forbidden` that importing `imports` loads (in a fresh interpreter)."""
+    import subprocess
+    import sys
+
+    code = (f"import sys, {imports}; print(sorted({{m.split('.')[0] for m in sys.modules}} & {set(forbidden)!r}))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr[-2000:]
+    return eval(done.stdout.strip().splitlines()[-1])
+
+
+def test_imports_run_one_way():
+    """The naoqi server path loads no pybullet/robot_sim; robot_sim's library loads no server."""
+    assert _loaded_by("server, server.routes.media, server.routes.system, server.routes.state, "
+                      "server.backends.naoqi", ("pybullet", "robot_sim")) == []
+    assert _loaded_by("robot_sim.sim, robot_sim.voice, robot_sim.fake_naoqi.process, "
+                      "robot_sim.fake_naoqi.services", ("server",)) == []
+
+
+def _imported_packages(path) -> set[str]:
+    """Top-level packages a file imports anywhere (also inside functions)."""
+    import ast
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            found |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.add(node.module.split(".")[0])
+    return found
+
+
+def test_no_lazy_import_crosses_the_layers():
+    """Only the sim adapter imports robot_sim; robot_sim imports server only in the fake robot's
+    CLI (`python -m robot_sim.fake_naoqi` reads the map with server.navigation.map_io)."""
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    allowed = {root / "server" / "backends" / "sim.py", root / "robot_sim" / "fake_naoqi" / "__main__.py"}
+    crossing = [str(p.relative_to(root)) for pkg, other in (("server", "robot_sim"), ("robot_sim", "server"))
+                for p in sorted((root / pkg).rglob("*.py")) if p not in allowed and other in _imported_packages(p)]
+    assert crossing == []

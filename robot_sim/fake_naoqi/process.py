@@ -19,10 +19,18 @@ import subprocess
 import sys
 import threading
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 ROOT = Path(__file__).resolve().parents[2]
 READY = "fake NAOqi robot listening on "
+
+
+class StartPose(NamedTuple):
+    """A map-frame pose (metres, radians); robot_sim's own type, so it never imports server."""
+
+    x: float
+    y: float
+    theta: float
 
 
 def free_port() -> int:
@@ -44,16 +52,15 @@ class FakeRobotProcess:
         self._inspector_session: Any = None
 
     @property
-    def start_pose(self) -> Any:
-        """The start pose as the backend's Pose2D (None: the locations file's, read by the child)."""
-        from server.backends.base import Pose2D
-
+    def start_pose(self) -> StartPose | None:
+        """The robot's start pose in the map frame (x, y, theta: what NaoqiBackend's `start`
+        reads); without an explicit start, the locations file's, as the child reads it."""
         if self.start_xyt is None:
             from robot_sim.fake_naoqi.__main__ import _start_from_locations
 
             xyt = _start_from_locations(ROOT / "data" / "locations.yaml")
-            return Pose2D(*xyt) if xyt else None
-        return Pose2D(*self.start_xyt)
+            return StartPose(*xyt) if xyt else None
+        return StartPose(*self.start_xyt)
 
     def launch(self) -> "FakeRobotProcess":
         cmd = [sys.executable, "-m", "robot_sim.fake_naoqi", "--listen", self.url,

@@ -63,6 +63,25 @@ class BackendUnavailable(RuntimeError):
     """Raised by a backend when the robot cannot be reached (the API answers 503)."""
 
 
+class SpeechAudioUnavailable(RuntimeError):
+    """No audio for one utterance (its rendering failed or timed out); the message says why."""
+
+
+@dataclass(frozen=True)
+class SpeechClip:
+    """One utterance the server can list and, where the backend renders audio, serve as WAV."""
+
+    id: int
+    text: str
+    pitch_shift: float
+    duration_s: float                  # the estimate say() returned
+    start: float                       # robot time
+    espeak_pitch: int | None = None
+    has_audio: bool = False            # a rendering exists or is under way
+    ready: bool = False                # ...and is done
+    audio_duration_s: float | None = None
+
+
 class RobotBackend(abc.ABC):
     """One robot. The sim (`robot_sim`) and a real Pepper over NAOqi implement this."""
 
@@ -158,6 +177,24 @@ class RobotBackend(abc.ABC):
     def say(self, text: str, pitch_shift: float = 1.0) -> float:
         """Say `text` with NAOqi's pitchShift; returns the (estimated) duration in seconds.
         Does not block for the duration."""
+
+    # --- audio of what the robot said (the sim renders it; a real Pepper speaks aloud) ---
+    def voice_status(self) -> str:
+        """"espeak-ng" when speech_audio() can give audio, else "text-only"."""
+        return "text-only"
+
+    def speech_clips(self, after: int = 0) -> list[SpeechClip]:
+        """Utterances with id > after, oldest first (empty where nothing is recorded)."""
+        return []
+
+    def speech_clip_id(self, this_thread: bool = False) -> int | None:
+        """The newest utterance's id, or (this_thread) the one this thread's last say() made."""
+        return None
+
+    def speech_audio(self, clip_id: int, wait_s: float = 10.0) -> bytes | None:
+        """WAV bytes of utterance clip_id (waiting up to wait_s wall seconds for the rendering);
+        None for a text-only voice. KeyError: no such utterance; SpeechAudioUnavailable: failed."""
+        return None
 
     # --- sensors ----------------------------------------------------------------------
     @abc.abstractmethod

@@ -34,6 +34,20 @@ MAX_TIMEOUTS = 3               # calls in a row without an answer = the connecti
 WAKE_UP_TIMEOUT = 30.0          # s: ALMotion.wakeUp stiffens the joints and stands Pepper up
 
 
+# SimBackend's options: a config built for the sim may carry them; a real robot has no use for them
+SIM_OPTIONS = frozenset({"map_yaml", "grid", "odom_noise", "scan_source", "voice", "seed", "dt", "config",
+                         "speech_hook"})
+
+
+def _check_options(extra: dict[str, Any]) -> None:
+    """Sim-only options are dropped with a warning naming them; anything else is a typo -> ValueError."""
+    unknown = sorted(set(extra) - SIM_OPTIONS)
+    if unknown:
+        raise ValueError(f"unknown naoqi backend option(s): {', '.join(unknown)}")
+    if extra:
+        log.warning("the naoqi backend ignores sim-only option(s): %s", ", ".join(sorted(extra)))
+
+
 class NaoqiBackend(RobotBackend):
     """A Pepper over NAOqi: `NaoqiBackend("tcp://192.168.1.10:9559", start=Pose2D(...))`."""
 
@@ -46,10 +60,10 @@ class NaoqiBackend(RobotBackend):
                  wake_up: bool = True, **ignored: Any) -> None:
         if not robot_url:
             raise ValueError("the naoqi backend needs the robot's address: --robot-url tcp://PEPPER_IP:9559")
-        if ignored:
-            log.info("naoqi backend ignores options meant for other backends: %s", sorted(ignored))
+        _check_options(ignored)
         self.robot_url = robot_url if "://" in robot_url else f"tcp://{robot_url}"
-        self._start_pose = start or Pose2D()
+        # any pose with x, y, theta (e.g. FakeRobotProcess.start_pose) is taken as a Pose2D
+        self._start_pose = Pose2D(float(start.x), float(start.y), float(start.theta)) if start else Pose2D()
         self._connect_timeout, self._call_timeout = float(connect_timeout), float(call_timeout)
         self._backoff = (float(reconnect_backoff[0]), float(reconnect_backoff[1]))
         self._time_scale = float(time_scale)  # only != 1 against the fake robot run faster

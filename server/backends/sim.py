@@ -13,9 +13,9 @@ from robot_sim.motion import MoveLimits
 from robot_sim.sensors import Scan
 from robot_sim.sim import PepperSim, SimFault
 from robot_sim.speech import SpeechEvent
-from robot_sim.voice import EspeakVoice
+from robot_sim.voice import Clip, EspeakVoice, VoiceUnavailable
 from server.backends.base import (BackendHealth, BackendUnavailable, LaserScan, MoveConfig, Pose2D,
-                                  RobotBackend, Velocity2D)
+                                  RobotBackend, SpeechAudioUnavailable, SpeechClip, Velocity2D)
 from server.navigation.map_io import OccupancyGrid, load_map
 
 
@@ -33,6 +33,11 @@ def _odom_noise(value: Any) -> dict | None:
 def _to_scan(s: Scan) -> LaserScan:
     return LaserScan(s.angle_min, s.angle_max, s.angle_increment, s.range_min, s.range_max,
                      list(s.ranges), s.stamp, s.source)
+
+
+def _to_clip(c: Clip) -> SpeechClip:
+    return SpeechClip(c.id, c.text, c.pitch_shift, c.duration_s, c.start, c.espeak_pitch,
+                      c.future is not None, c.ready, c.audio_duration_s())
 
 
 class SimBackend(RobotBackend):
@@ -131,19 +136,37 @@ class SimBackend(RobotBackend):
 
     # -- head, LEDs, speech -------------------------------------------------------------------
     def set_angles(self, names: list[str], angles: list[float], speed_fraction: float = 0.2) -> None:
-        self.sim.set_angles(names, angles, speed_fraction)
+        self._call(self.sim.set_angles, names, angles, speed_fraction)
 
     def get_angles(self, names: list[str]) -> list[float]:
         return self.sim.get_angles(names)
 
     def fade_rgb(self, group: str, rgb: tuple[float, float, float], duration: float = 0.0) -> None:
-        self.sim.fade_rgb(group, rgb, duration)
+        self._call(self.sim.fade_rgb, group, rgb, duration)
 
     def get_rgb(self, group: str = "FaceLeds") -> tuple[float, float, float]:
         return self.sim.get_rgb(group)
 
     def say(self, text: str, pitch_shift: float = 1.0) -> float:
-        return self.sim.say(text, pitch_shift)
+        return self._call(self.sim.say, text, pitch_shift)
+
+    # -- the voice (espeak-ng audio of every say, or text-only) ---------------------------------
+    def voice_status(self) -> str:
+        return self.voice.mode
+
+    def speech_clips(self, after: int = 0) -> list[SpeechClip]:
+        return [_to_clip(c) for c in self.voice.clips(after)]
+
+    def speech_clip_id(self, this_thread: bool = False) -> int | None:
+        return self.voice.last_clip_id() if this_thread else self.voice.latest_id()
+
+    def speech_audio(self, clip_id: int, wait_s: float = 10.0) -> bytes | None:
+        if not self.voice.available:
+            return None
+        try:
+            return self.voice.wav(clip_id, wait_s)
+        except VoiceUnavailable as exc:
+            raise SpeechAudioUnavailable(str(exc)) from None
 
     # -- sensors ------------------------------------------------------------------------------
     def get_scan(self) -> LaserScan | None:

@@ -1,17 +1,18 @@
-"""What a web page needs besides JSON: the robot's utterances as audio (the sim's espeak-ng
-voice, `robot_sim/voice.py`) and the bare occupancy grid as an image to draw the live map on.
+"""What a web page needs besides JSON: the robot's utterances as audio and the bare occupancy
+grid as an image to draw the live map on.
 
-A backend with a `voice` attribute (SimBackend) lists every utterance and renders it off the
-request thread; any other backend (a real Pepper speaks aloud itself) is text-only here.
+Audio comes through the backend interface (`voice_status`, `speech_clips`, `speech_audio`):
+the sim's backend renders every utterance with espeak-ng off the request thread; a backend
+without audio (a real Pepper speaks aloud itself) is text-only here.
 """
 from __future__ import annotations
 
 import io
-from typing import Any
 
 import numpy as np
 from flask import Blueprint, Response
 
+from server.backends.base import RobotBackend, SpeechAudioUnavailable, SpeechClip
 from server.errors import ApiError
 from server.routes import PREFIX, answer, parse_query, runtime
 from server.schemas import SpeechRecentQuery, SpeechRecentResponse
@@ -20,49 +21,48 @@ bp = Blueprint("media", __name__, url_prefix=PREFIX)
 WAIT_S = 10.0   # wall seconds a WAV request waits for its rendering
 
 
-def _voice(backend: Any) -> Any | None:
-    return getattr(backend, "voice", None)
+def clip_url(clip: SpeechClip) -> str | None:
+    return f"{PREFIX}/speech/{clip.id}.wav" if clip.has_audio else None
 
 
-def clip_url(clip: Any) -> str | None:
-    return f"{PREFIX}/speech/{clip.id}.wav" if clip.future is not None else None
-
-
-def audio_url_of_last_say(backend: Any) -> str | None:
+def audio_url_of_last_say(backend: RobotBackend) -> str | None:
     """The audio URL of the utterance this thread's backend.say() just made (or None)."""
-    voice = _voice(backend)
-    if voice is None or not voice.available:
+    if backend.voice_status() == "text-only":
         return None
-    clip_id = voice.last_clip_id()
+    clip_id = backend.speech_clip_id(this_thread=True)
     return f"{PREFIX}/speech/{clip_id}.wav" if clip_id is not None else None
 
 
 @bp.get("/speech/recent")
 def recent_speech():
     query = parse_query(SpeechRecentQuery)
-    voice = _voice(runtime().backend)
-    clips = voice.clips(query.after) if voice is not None else []
+    backend = runtime().backend
     return answer(SpeechRecentResponse, {
-        "voice": voice.mode if voice is not None else "text-only",
+        "voice": backend.voice_status(),
         "utterances": [{"id": c.id, "text": c.text, "voice_pitch": c.pitch_shift, "espeak_pitch": c.espeak_pitch,
                         "duration_s": c.duration_s, "start": c.start, "audio_url": clip_url(c), "ready": c.ready,
-                        "audio_duration_s": c.audio_duration_s()} for c in clips]})
+                        "audio_duration_s": c.audio_duration_s} for c in backend.speech_clips(query.after)]})
+
+
+def _text_only() -> ApiError:
+    return ApiError(503, "voice_unavailable", "This robot's voice is text-only on the server "
+                    "(a sim without espeak-ng, or a real robot that speaks aloud itself).")
 
 
 def _wav(clip_id: int | None) -> Response:
-    voice = _voice(runtime().backend)
-    if voice is None or not voice.available:
-        raise ApiError(503, "voice_unavailable", "This robot's voice is text-only on the server "
-                       "(a sim without espeak-ng, or a real robot that speaks aloud itself).")
+    backend = runtime().backend
+    if backend.voice_status() == "text-only":
+        raise _text_only()
     if clip_id is None:
         raise ApiError(404, "unknown_clip", "Nothing has been said yet.")
-    from robot_sim.voice import VoiceUnavailable
     try:
-        data = voice.wav(clip_id, WAIT_S)
+        data = backend.speech_audio(clip_id, WAIT_S)
     except KeyError:
         raise ApiError(404, "unknown_clip", f"There is no utterance {clip_id} (old ones are dropped).") from None
-    except VoiceUnavailable as exc:
+    except SpeechAudioUnavailable as exc:
         raise ApiError(503, "voice_unavailable", f"No audio for utterance {clip_id}: {exc}.") from None
+    if data is None:
+        raise _text_only()
     response = Response(data, mimetype="audio/wav")
     response.headers["Cache-Control"] = "private, max-age=3600"
     return response
@@ -70,8 +70,7 @@ def _wav(clip_id: int | None) -> Response:
 
 @bp.get("/speech/latest.wav")
 def latest_wav():
-    voice = _voice(runtime().backend)
-    return _wav(voice.latest_id() if voice is not None else None)
+    return _wav(runtime().backend.speech_clip_id())
 
 
 @bp.get("/speech/<clip_id>.wav")

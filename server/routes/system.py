@@ -23,12 +23,7 @@ def health():
     return answer(HealthResponse, {
         "status": "ok" if status == "ok" else "degraded", "backend": rt.backend.name, "version": VERSION,
         "backend_health": {"status": status, "reason": reason}, "navigation": rt.navigator is not None,
-        "voice": _voice_mode(rt.backend)})
-
-
-def _voice_mode(backend) -> str:
-    voice = getattr(backend, "voice", None)
-    return getattr(voice, "mode", "text-only")
+        "voice": rt.backend.voice_status()})
 
 
 @bp.get("/openapi.json")
