@@ -253,6 +253,7 @@ class PepperSim:
     # -- head and LEDs ------------------------------------------------------------------------
     def set_angles(self, names, angles, speed_fraction: float = 0.2) -> None:
         with self._lock:
+            self._check_alive()
             self.body.set_angles(names, angles, speed_fraction)
 
     def get_angles(self, names) -> list[float]:
@@ -265,6 +266,7 @@ class PepperSim:
 
     def fade_rgb(self, group: str, rgb, duration: float = 0.0) -> None:
         with self._lock:
+            self._check_alive()
             self.body.fade_rgb(group, rgb, duration, self._t)
 
     def get_rgb(self, group: str = "FaceLeds") -> tuple[float, float, float]:
@@ -277,6 +279,7 @@ class PepperSim:
         check_speech(text, pitch_shift, tuple(sp["pitch_shift_range"]))
         dur = estimate_duration(text, float(sp["words_per_second"]), float(sp["pause_s"]))
         with self._lock:
+            self._check_alive()  # a failed robot says nothing (the API answers 503)
             start = max(self._t, self._speech[-1].end if self._speech else 0.0)
             ev = SpeechEvent(text, float(pitch_shift), dur, start, start + dur)
             self._speech.append(ev)

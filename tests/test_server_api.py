@@ -278,9 +278,12 @@ def test_a_failed_robot_is_503_and_unhealthy(tmp_path):
         assert health["status"] == "degraded" and health["backend_health"]["status"] == "error"
         assert "motor board" in health["backend_health"]["reason"]
         for path, body in (("/motion/move_toward", {"vx": 0.1, "vy": 0, "wz": 0}),
-                           ("/motion/move_to", {"x": 0.5, "y": 0, "theta": 0})):
+                           ("/motion/move_to", {"x": 0.5, "y": 0, "theta": 0}),
+                           ("/speech", {"text": "Hello there."}),             # say
+                           ("/state/politeness", {"dop": 0.8})):              # head angles and LEDs
             e = err(c.post(API + path, json=body), 503, "robot_unavailable")
             assert "motor board" in e["message"]
+        assert health["backend"] == "sim" and c.get(f"{API}/health").status_code == 200  # monitors poll it
         motion = broken.extensions["polinav"].motion     # the refused move_to is not left pending
         refused = [g for g in motion._goals.values() if g.kind == "move_to"]
         assert refused and all(g.status == "aborted" and "motor board" in g.reason for g in refused)

@@ -109,6 +109,34 @@ def test_depth_scan_source_and_odometry_noise_option():
         SimBackend(LAB, odom_noise="lots")
 
 
+@pytest.mark.parametrize("audio", [False, True], ids=["text-only", "espeak-ng"])
+def test_voice_through_the_backend_interface(audio):
+    """What /speech/* reads: the sim's utterances as SpeechClips and their audio (or None)."""
+    import shutil
+
+    from robot_sim.voice import EspeakVoice
+    from server.backends.base import SpeechClip
+
+    if audio and shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng is not installed (apt-get install espeak-ng)")
+    b = SimBackend(LAB, start=START, time_scale=20.0, voice=EspeakVoice(enabled=audio))
+    try:
+        assert b.voice_status() == ("espeak-ng" if audio else "text-only")
+        b.say("Welcome to the lab.", 1.2)
+        b.say("This way, please.")
+        first, second = b.speech_clips()
+        assert isinstance(first, SpeechClip) and first.text == "Welcome to the lab." and first.pitch_shift == 1.2
+        assert b.speech_clips(after=first.id) == [second] and b.speech_clip_id() == second.id
+        assert b.speech_clip_id(this_thread=True) == second.id and second.has_audio == audio
+        wav = b.speech_audio(first.id, wait_s=20.0)
+        assert (wav is not None and wav[:4] == b"RIFF") if audio else wav is None
+        if audio:
+            with pytest.raises(KeyError):
+                b.speech_audio(second.id + 100)
+    finally:
+        b.shutdown()
+
+
 def test_sim_thread_fault_reports_error_and_stops_the_robot(backend):
     backend.move_toward(1.0, 0.0, 0.0)
     backend.sleep(1.0)
@@ -129,8 +157,12 @@ def test_sim_thread_fault_reports_error_and_stops_the_robot(backend):
     p = backend.get_true_position()
     backend.sleep(0.2)
     assert backend.get_true_position() == p
-    with pytest.raises(BackendUnavailable):
-        backend.move_toward(0.5, 0.0, 0.0)
+    for refused in (lambda: backend.move_toward(0.5, 0.0, 0.0), lambda: backend.say("hello"),
+                    lambda: backend.set_angles(["HeadPitch"], [0.1]),
+                    lambda: backend.fade_rgb("FaceLeds", (1.0, 0.0, 0.0))):
+        with pytest.raises(BackendUnavailable, match="simulated physics crash"):
+            refused()
+    assert backend.speech_log() == []  # nothing was said by the failed robot
     backend.stop_move()               # stopping is always safe
     backend.shutdown()
     backend.shutdown()                # idempotent
