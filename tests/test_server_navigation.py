@@ -3,15 +3,19 @@ plans without moving, goals by location id and by pose, preemption, cancel by te
 DELETE, 404 unknown_location, 409 no_path, and the map image."""
 from __future__ import annotations
 
+import io
 import math
 import time
 
+import numpy as np
 import pytest
+from PIL import Image
 
+from server.navigation.render import COLOURS
 from tests.support.live_server import in_process_app
 
 API = "/api/v1"
-pytest.importorskip("server.navigation.navigator", reason="the navigator (server/navigation) is not in this tree")
+PATH_RGB, ROBOT_RGB = (0, 170, 0), (255, 200, 0)   # server/navigation/render.py
 
 
 @pytest.fixture(scope="module")
@@ -111,9 +115,58 @@ def test_stop_and_delete_cancel_navigation(client):
     assert r.status_code == 404 and r.get_json()["error"]["code"] == "no_active_goal"
 
 
-def test_map_png(client):
+def map_png(client) -> tuple[np.ndarray, object, float]:
+    """The decoded RGB image and a map point -> pixel function (from the map's own geometry:
+    the image is the grid scaled by width_px / columns, row 0 of the map at the bottom)."""
     r = client.get(f"{API}/map.png")
-    assert r.status_code == 200 and r.mimetype == "image/png" and r.data[:4] == b"\x89PNG"
+    assert r.status_code == 200 and r.mimetype == "image/png"
+    img = np.asarray(Image.open(io.BytesIO(r.data)).convert("RGB"))
+    info = client.get(f"{API}/map").get_json()
+    cols, rows = info["width"], info["height"]
+    scale = img.shape[1] / cols
+    assert img.shape[0] == round(rows * scale)
+
+    def px(x: float, y: float) -> tuple[int, int]:
+        u = (x - info["origin"][0]) / info["resolution"] * scale
+        v = img.shape[0] - (y - info["origin"][1]) / info["resolution"] * scale
+        return int(u), int(v)
+    return img, px, scale * 0.25 / info["resolution"]   # the robot marker's radius in px (0.25 m)
+
+
+def colour_at(img: np.ndarray, uv: tuple[int, int]) -> tuple[int, ...]:
+    return tuple(int(c) for c in img[uv[1], uv[0]])
+
+
+def test_map_png(client):
+    """The robot marker at the robot's pose, each location's ring at its place, and the path drawn
+    only while a goal is active, along the goal's path."""
+    img, px, rad = map_png(client)
+    pose = client.get(f"{API}/robot").get_json()["pose"]
+    u, v = px(pose["x"], pose["y"])
+    side = pose["theta"] + math.pi / 2     # beside the heading line, inside the disc
+    assert colour_at(img, (int(u + 0.5 * rad * math.cos(side)), int(v - 0.5 * rad * math.sin(side)))) == ROBOT_RGB
+    assert colour_at(img, (int(u + 1.5 * rad), v)) != ROBOT_RGB            # a disc of that size, not more
+    assert not (img == PATH_RGB).all(axis=2).any()                          # no goal: no path
+    locations = client.get(f"{API}/locations").get_json()["locations"]
+    for k, loc in enumerate(locations):
+        if math.hypot(loc["x"] - pose["x"], loc["y"] - pose["y"]) < 0.6:
+            continue   # under the robot marker
+        lu, lv = px(loc["x"], loc["y"])
+        ring = [colour_at(img, (int(lu + (0.6 * rad - 1) * math.cos(a)), int(lv + (0.6 * rad - 1) * math.sin(a))))
+                for a in np.linspace(0.5 * math.pi, 1.5 * math.pi, 9)]   # the left half (the name is on the right)
+        assert sum(c == COLOURS[k % len(COLOURS)] for c in ring) >= 7, (loc["id"], ring)
+    goal = client.post(f"{API}/navigation/goals", json={"location_id": "desk"}).get_json()
+    img, px, rad = map_png(client)
+    after = client.get(f"{API}/navigation/goals/{goal['id']}").get_json()
+    client.post(f"{API}/motion/stop")
+    pose = client.get(f"{API}/robot").get_json()["pose"]
+    assert after["path"] == goal["path"] and len(goal["path"]) >= 2   # the path the image was drawn with
+    along = [(x0 + f * (x1 - x0), y0 + f * (y1 - y0)) for (x0, y0), (x1, y1) in zip(goal["path"], goal["path"][1:])
+             for f in np.linspace(0.0, 1.0, max(2, int(math.hypot(x1 - x0, y1 - y0) / 0.1)))]
+    points = [p for p in along if math.hypot(p[0] - pose["x"], p[1] - pose["y"]) > 0.6
+              and all(math.hypot(p[0] - loc["x"], p[1] - loc["y"]) > 0.4 for loc in locations)]
+    assert len(points) >= 5
+    assert all(colour_at(img, px(*p)) == PATH_RGB for p in points)
 
 
 def test_no_path_leaves_a_running_move_to_alone(client):
@@ -127,3 +180,17 @@ def test_no_path_leaves_a_running_move_to_alone(client):
     if old["status"] == "canceled":
         assert nav["id"] in old["reason"]
     assert wait_goal(client, nav["id"])["status"] == "succeeded"
+
+
+def test_move_to_succeeds_within_two_cm_and_one_degree(client):
+    """The contract's move_to accuracy, checked against the sim's ground truth."""
+    before = true_pose(client)
+    g = client.post(f"{API}/motion/move_to", json={"x": 0.5, "y": 0.1, "theta": 0.3}).get_json()
+    done = wait_goal(client, g["id"])
+    assert done["status"] == "succeeded", done
+    c, s = math.cos(before["theta"]), math.sin(before["theta"])
+    want = (before["x"] + 0.5 * c - 0.1 * s, before["y"] + 0.5 * s + 0.1 * c, before["theta"] + 0.3)
+    p = true_pose(client)
+    assert math.hypot(p["x"] - want[0], p["y"] - want[1]) <= 0.02
+    assert abs(math.remainder(p["theta"] - want[2], 2 * math.pi)) <= math.radians(1.0)
+    assert done["distance_remaining"] <= 0.02
