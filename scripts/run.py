@@ -71,7 +71,8 @@ def start_web(server_url: str, port: int, log) -> subprocess.Popen | None:
     deadline = time.monotonic() + 60.0
     while time.monotonic() < deadline and proc.poll() is None:
         try:
-            if requests.get(f"http://{HOST}:{port}/web/config", timeout=1.0).ok:
+            # any answer means it is up (a 401 too: POLINAV_WEB_TOKEN set in the environment)
+            if requests.get(f"http://{HOST}:{port}/web/config", timeout=1.0).status_code < 500:
                 return proc
         except requests.RequestException:
             pass
@@ -120,7 +121,8 @@ def main(argv: list[str] | None = None) -> int:
             web_port = pick_port(args.web_port, "web page")
             web = start_web(url, web_port, log)
             if web is not None:
-                print(f"Operator page: http://{HOST}:{web_port}/  (map, robot state, chat, stop and teleop)")
+                login = "?token=$POLINAV_WEB_TOKEN" if os.environ.get("POLINAV_WEB_TOKEN") else ""
+                print(f"Operator page: http://{HOST}:{web_port}/{login}  (map, robot state, chat, stop and teleop)")
         chat = subprocess.run([sys.executable, "-m", "dialogue", "--server", url, *chat_args], cwd=ROOT)
         return chat.returncode
     except KeyboardInterrupt:
