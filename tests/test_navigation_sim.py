@@ -5,18 +5,19 @@ from __future__ import annotations
 
 import itertools
 import math
+import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
+from server.backends import sim as sim_backend
 from server.backends.base import Pose2D
 from server.goals import Goal
 from server.navigation.config import NavConfig
+from server.navigation.costmap import LETHAL
 from server.navigation.navigator import Navigator
-
-pytest.importorskip("pybullet")
-sim_backend = pytest.importorskip("server.backends.sim")
 
 ROOT = Path(__file__).resolve().parents[1]
 MAP = ROOT / "data" / "maps" / "lab.yaml"
@@ -29,10 +30,12 @@ def angle_diff(a: float, b: float) -> float:
     return abs((a - b + math.pi) % (2 * math.pi) - math.pi)
 
 
-def session(start: Pose2D, noise: float | None = None, **overrides):
-    backend = sim_backend.SimBackend(MAP, start, time_scale=TIME_SCALE, odom_noise=noise)
+def session(start: Pose2D, noise: float | None = None, scan_source: str = "laser", time_scale: float = TIME_SCALE,
+            **overrides):
+    backend = sim_backend.SimBackend(MAP, start, time_scale=time_scale, odom_noise=noise, scan_source=scan_source)
     backend.start()
     config = NavConfig.load()
+    config.costmap.obstacle_layer.source = config.localizer.scan_source = scan_source  # as --scan-source does
     for key, value in overrides.items():
         section, name = key.split("__")
         setattr(getattr(config, section), name, value)
@@ -103,24 +106,113 @@ def test_goal_behind_wall_is_planned_around():
         backend.shutdown()
 
 
-def test_box_in_corridor_is_avoided_or_aborts_with_reason():
-    retail, tourism = BY_ID["retail"], BY_ID["tourism"]
-    backend, nav = session(Pose2D(retail["x"], retail["y"], retail["theta"]), localizer__mode="odometry")
+BASE_RADIUS = 0.24   # Pepper's base footprint (robot_sim/pepper.yaml)
+
+
+def path_distance(path: list, x: float, y: float) -> float:
+    """Distance from (x, y) to the polyline `path` (its segments, not only its waypoints)."""
+    best = math.inf
+    for (x0, y0), (x1, y1) in zip(path, path[1:]):
+        dx, dy = x1 - x0, y1 - y0
+        f = max(0.0, min(1.0, ((x - x0) * dx + (y - y0) * dy) / (dx * dx + dy * dy or 1.0)))
+        best = min(best, math.hypot(x0 + f * dx - x, y0 + f * dy - y))
+    return best
+
+
+def box_clearance(truth: Pose2D, box: tuple[float, float, float, float]) -> float:
+    """Gap (m) between the base's footprint at the true pose and a box (x, y, size_x, size_y)."""
+    bx, by, sx, sy = box
+    dx, dy = max(abs(truth.x - bx) - sx / 2, 0.0), max(abs(truth.y - by) - sy / 2, 0.0)
+    return math.hypot(dx, dy) - BASE_RADIUS
+
+
+def drive(backend, nav: Navigator, loc: dict, boxes: list, add_when=None, add=None, timeout_wall: float = 90.0):
+    """Run a goal to its end, sampling the ground truth; `add(backend)` (a list of boxes) is called
+    once `add_when(truth)` holds. Returns the goal, the path before the boxes, the minimum
+    clearance to them."""
+    goal = nav.go_to_pose(Pose2D(loc["x"], loc["y"], loc["theta"]), Goal(kind="navigate", target={}))
+    before, clearance, deadline = None, math.inf, time.monotonic() + timeout_wall
+    while not goal.wait(0.005):
+        assert time.monotonic() < deadline, f"goal still {goal.status} after {timeout_wall} s wall time"
+        truth = backend.get_true_position()
+        if before is None and add_when is not None and add_when(truth):
+            before = [list(p) for p in goal.path]
+            boxes += add(backend)
+        clearance = min([clearance] + [box_clearance(truth, b) for _, b in boxes])
+    return goal, before, clearance
+
+
+def test_box_dropped_ahead_while_driving_is_passed_around():
+    """A box appears on the route in the 2 m main corridor while the robot drives along it: the
+    navigator replans beside it and arrives, never touching it."""
+    healthcare = BY_ID["healthcare"]
+    backend, nav = session(Pose2D(3.0, 6.0, 0.0), localizer__mode="odometry")
     try:
-        route = nav.plan(Pose2D(tourism["x"], tourism["y"], tourism["theta"]))
-        # a box on the route, a few metres on, that the map does not know
-        px, py = _point_along(route.path, 4.0)
-        box = backend.add_box(px, py, 0.4, 0.4)
-        goal = go(nav, tourism, timeout_wall=90)
-        assert backend.collision_count() == 0
-        assert goal.status in ("succeeded", "aborted")
-        if goal.status == "succeeded":
-            truth = backend.get_true_position()
-            assert math.hypot(truth.x - tourism["x"], truth.y - tourism["y"]) < 0.05
-            assert min(math.hypot(x - px, y - py) for x, y in goal.path) > 0.3  # went around it
-        else:
-            assert goal.reason and "blocked" in goal.reason
-        backend.remove_box(box)
+        boxes: list = []
+        route = nav.plan(Pose2D(healthcare["x"], healthcare["y"], healthcare["theta"])).path
+        px, py = _point_along(route, 7.0)             # x ~ 10, on the route
+        assert 5.5 < py < 6.5, (px, py)
+
+        def drop(b):
+            return [(b.add_box(px, py, 0.4, 0.4), (px, py, 0.4, 0.4))]
+        goal, before, clearance = drive(backend, nav, healthcare, boxes, lambda t: t.x > px - 3.5, drop)
+        assert before is not None and path_distance(before, px, py) < 0.1
+        assert goal.status == "succeeded", goal.reason
+        assert path_distance(goal.path, px, py) > 0.45  # the final route goes around it
+        truth = backend.get_true_position()
+        assert math.hypot(truth.x - healthcare["x"], truth.y - healthcare["y"]) < 0.05
+        assert backend.penetration_count() == 0 and backend.collision_count() == 0
+        assert 0.0 < clearance < 1.0, clearance   # it passed close by, and never touched it
+    finally:
+        nav.shutdown()
+        backend.shutdown()
+
+
+def test_doorway_blocked_while_driving_aborts_short_of_it():
+    """The healthcare room's only doorway is closed by a box while the robot drives to it: the
+    goal aborts with a reason, and the robot stands still in front of the box."""
+    healthcare = BY_ID["healthcare"]
+    backend, nav = session(Pose2D(11.0, 6.0, 0.0), localizer__mode="odometry")
+    try:
+        boxes: list = []
+        door = (16.5, 5.0, 1.9, 0.3)                   # the doorway is x 15.75..17.25 in a wall at y 5
+
+        def close(b):
+            return [(b.add_box(*door), door)]
+        goal, before, clearance = drive(backend, nav, healthcare, boxes, lambda t: t.x > 13.0, close)
+        assert before is not None
+        assert goal.status == "aborted", goal.reason
+        assert goal.reason and ("blocked" in goal.reason or "cannot reach" in goal.reason), goal.reason
+        backend.sleep(0.3)
+        v, truth = backend.get_robot_velocity(), backend.get_true_position()
+        assert math.hypot(v.vx, v.vy) < 1e-3 and abs(v.wz) < 1e-3
+        assert truth.y > door[1] and math.hypot(truth.x - healthcare["x"], truth.y - healthcare["y"]) > 2.5
+        assert backend.penetration_count() == 0 and clearance > 0.0, clearance
+    finally:
+        nav.shutdown()
+        backend.shutdown()
+
+
+def test_depth_virtual_laser_as_the_obstacle_source():
+    """--scan-source depth: the obstacle layer reads the head camera's virtual laser only; a box
+    the map does not know is marked from it and passed around."""
+    backend, nav = session(Pose2D(3.0, 6.0, 0.0), scan_source="depth", time_scale=8.0, localizer__mode="odometry")
+    try:
+        target = {"x": 10.0, "y": 6.0, "theta": 0.0}
+        box = (6.5, 6.0, 0.4, 0.4)
+        boxes = [(backend.add_box(*box), box)]
+        seen = []
+
+        def watch(truth):
+            seen.append(max(nav.costmap().cost_at(box[0] + dx, box[1] + dy) for dx in np.linspace(-0.2, 0.2, 9)
+                            for dy in np.linspace(-0.2, 0.2, 9)) >= LETHAL)   # a mark on the box's footprint
+            return False
+        goal, _, clearance = drive(backend, nav, target, boxes, watch)
+        assert goal.status == "succeeded", goal.reason
+        assert nav.last_scan is not None and nav.last_scan.source == "depth"
+        assert any(seen), "the box never showed in the costmap"
+        assert path_distance(goal.path, box[0], box[1]) > 0.45
+        assert backend.penetration_count() == 0 and clearance > 0.0
     finally:
         nav.shutdown()
         backend.shutdown()
