@@ -25,6 +25,16 @@ def test_heldout_floors() -> None:
     assert s["fusion"]["act_acc"] >= max(s["rnn"]["act_acc"], s["snips"]["act_acc"]) - 0.02, s
 
 
+def test_heldout_roomless_requests_get_no_invented_room() -> None:
+    """Held-out TakeToPlace rows that name no department: mostly understood, never given a room."""
+    rows = [e for e in load_examples("heldout") if e.act == "TakeToPlace" and not e.slots]
+    assert len(rows) >= 15
+    res = [get_nlu().understand(e.text) for e in rows]
+    assert not [r for r in res if r["slots"]], [r for r in res if r["slots"]]
+    hit = sum(r["act"] == "TakeToPlace" for r in res) / len(rows)
+    assert hit >= 0.65, [(r["text"], r["act"]) for r in res if r["act"] != "TakeToPlace"]
+
+
 def test_manifest_matches_data() -> None:
     m = json.loads((CHECKPOINT_DIR / "manifest.json").read_text())
     assert m["data_sha256"] == data_hash(), "checkpoints are stale: run python -m models.nlu.train"

@@ -50,3 +50,31 @@ def test_unrelated_requests_are_out_of_scope(text: str) -> None:
 def test_typos_and_text_speak_still_understood() -> None:
     r = understand("could u take me 2 the helthcare department pls")
     assert (r["act"], r["slots"]) == ("TakeToPlace", {"room": "healthcare"}), r
+
+
+ROOMLESS = [  # TakeToPlace that names no department: no invented room (the flow asks which one)
+    "take me to a department", "could you show me a department", "take me somewhere",
+    "could you guide me please", "lead the way", "give me a tour", "show me around",
+    "where can you take me", "i want to go somewhere",
+    # hand-written phrasings the templates do not produce (also in the held-out split)
+    "would you be able to guide me around", "just walk me somewhere", "hi could you give me a little tour please",
+]
+
+
+@pytest.mark.parametrize("text", ROOMLESS)
+def test_roomless_requests_are_take_to_place_without_a_room(text: str) -> None:
+    r = understand(text)
+    assert (r["act"], r["slots"]) == ("TakeToPlace", {}), r
+
+
+@pytest.mark.parametrize("text", ["", "   ", "?!", "12345", "\u2603\u2603"])
+def test_nothing_to_parse_has_zero_confidence(text: str) -> None:
+    r = understand(text)
+    assert r["act"] == "OutOfScope" and r["confidence"] == 0.0
+
+
+def test_confidence_separates_clear_requests_from_garbage() -> None:
+    clear = [understand(t)["confidence"] for t in ("could you please show me the retail department",
+                                                   "hello", "stop", "no thanks")]
+    garbage = [understand(t)["confidence"] for t in ("zorp blargh fnord", "qqq xv", "blorf")]
+    assert min(clear) > 0.8 and max(garbage) < min(clear), (clear, garbage)

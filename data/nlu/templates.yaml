@@ -94,6 +94,26 @@ acts:
           "take us to {room}", "show us {room}", "head to {room}", "escort me to {room}",
           "take me over to {room}", "walk me over to {room}", "head over to {room}",
           "help me find {room}", "direct me to {room}"]
+    # requests that name no department: TakeToPlace without a room (the flow asks which one)
+    roomless_wrapper_fraction: 0.45
+    roomless_vps: ["take me to a department", "show me a department", "take me somewhere",
+                   "guide me", "show me around", "give me a tour", "lead the way",
+                   "take me on a tour", "take me around", "guide me around",
+                   "bring me to one of the departments", "show me something",
+                   "show me the sights", "give me a guided tour"]
+    roomless_phrases:
+      1: ["could you guide me please", "i would love a tour please", "could you show me around please",
+          "i would like to see a department please", "would you take me somewhere please",
+          "could you lead the way please", "i would appreciate a tour thank you"]
+      0: ["i want to go somewhere", "where can you take me", "i would like a tour", "i want a tour",
+          "i want to look around", "can i have a look around", "i want to see something",
+          "can we see something", "a guided tour would be nice", "lets have a look around",
+          "take me anywhere", "i want to see a department", "can we go somewhere",
+          "i want to visit a department", "lets go somewhere", "can you give me a tour",
+          "a tour please", "i would like to visit a department", "lets see a department",
+          "where could we go", "can you take me somewhere", "any department", "a department"]
+      -1: ["just take me somewhere", "lead the way already", "show me something already",
+           "tour now", "take me somewhere now", "come on show me around"]
     phrases:
       1: ["i would love to see {room} please", "excuse me where is {room} please",
           "i would like to visit {room} if thats ok", "id love to visit {room} thank you",
@@ -288,13 +308,12 @@ acts:
           "would you mind telling me which departments there are",
           "please could you tell me what i can see here"]
       0: ["what can you show me", "what is there to see", "which departments are there",
-          "what places can i visit", "where can you take me", "what rooms are here",
+          "what places can i visit", "what rooms are here",
           "what do you have here", "what is in this lab", "what are the options",
           "what departments do you have", "what can i see here", "what is there",
           "where can i go", "what can i visit", "which places can you show me",
           "what places are there", "what departments are here", "what do you offer",
-          "what are my choices", "what can we see", "give me a tour", "show me around",
-          "can you give me a tour", "what is available", "which rooms can i see",
+          "what are my choices", "what can we see", "what is available", "which rooms can i see",
           "what areas are there", "what else is there", "what else can you show me",
           "where else can we go", "any other places", "what is left to see",
           "what can you do", "what do you do", "how many departments are there",

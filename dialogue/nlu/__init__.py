@@ -55,20 +55,32 @@ class NLU:
 
     def understand(self, text: str) -> dict[str, Any]:
         from dialogue.nlu.fusion import fuse
-        from dialogue.nlu.snips_engine import SourceResult
+        from models.nlu.dataset import normalise
         if not isinstance(text, str):
             raise TypeError(f"understand() needs a str, got {type(text).__name__}")
         clean = "".join(" " if unicodedata.category(c)[0] in "CZ" else c for c in text)
-        if len(clean.strip()) > self.config.max_chars or not self._english_enough(clean):
-            oos = SourceResult("OutOfScope", {}, 1.0, {"OutOfScope": 1.0})
-            rnn_res = snips_res = oos
-        else:
-            rnn_res = self.rnn.parse(clean)
-            with self._snips_lock:
-                snips_res = self.snips.parse(clean)
+        if (len(clean.strip()) > self.config.max_chars or not self._english_enough(clean)
+                or not any(c.isalpha() for c in normalise(clean))):
+            # nothing the models could parse (empty, digits/punctuation only, other scripts, a
+            # wall of text): OutOfScope, and confidence 0 because no evidence supports any act
+            public = {"act": "OutOfScope", "slots": {}, "confidence": 0.0}
+            return {"text": text, "act": "OutOfScope", "slots": {}, "confidence": 0.0,
+                    "sources": {"rnn": dict(public, slot_confidence=0.0), "snips": dict(public)}}
+        rnn_res = self.rnn.parse(clean)
+        with self._snips_lock:
+            snips_res = self.snips.parse(clean)
         fused = fuse(rnn_res, snips_res, self.calibration, self.config)
+        conf = fused["confidence"]
+        if self.config.unknown_word_discount:
+            conf = round(conf * self.known_word_share(clean), 4)
         return {"text": text, "act": fused["act"], "slots": fused["slots"],
-                "confidence": fused["confidence"], "sources": fused["sources"]}
+                "confidence": conf, "sources": fused["sources"]}
+
+    def known_word_share(self, text: str) -> float:
+        """(known words + 1) / (words + 1), known = in the HRNN's training vocabulary."""
+        words = self.rnn.tok.words(text)
+        known = sum(1 for w in words if w in self.rnn.tok.index)
+        return (known + 1) / (len(words) + 1)
 
 
 _instance: NLU | None = None

@@ -4,16 +4,26 @@ The rule (also in docs/nlu.md):
 1. Calibrate: each source's act distribution p is temperature-scaled, p_i^(1/T) / sum_j p_j^(1/T)
    (= softmax(logits / T) for the RNN). T per source is fitted by `models.nlu.train` to minimise
    the negative log-likelihood on a calibration split of the training data held out from fitting.
-2. Both low: if both calibrated top confidences are below `low_confidence` -> OutOfScope,
-   confidence 1 - max(c_rnn, c_snips).
-3. Agreement (same top act): that act; confidence = 1 - (1 - c_rnn)(1 - c_snips) (noisy-OR),
-   so agreement raises confidence above either source alone.
-4. Disagreement: the act of the source with the higher calibrated confidence; confidence =
-   mean of both sources' calibrated probabilities for that act, so disagreement lowers it.
+2. Pool: q(a) = (p_rnn(a) + p_snips(a)) / 2, the mean of the two calibrated distributions (a
+   linear opinion pool: a mixture of calibrated forecasts stays a probability, and it is never
+   more confident than the more confident source).
+3. Act: both calibrated top confidences below `low_confidence` -> OutOfScope ("both-low");
+   the same top act -> that act ("agree"); otherwise the act of the source with the higher
+   calibrated confidence ("disagree-rnn" / "disagree-snips").
+4. Confidence = q(act), the pooled probability of the chosen act, in every case: agreement of two
+   sure sources gives ~their mean, disagreement or a spread distribution gives less, and both-low
+   OutOfScope gets q(OutOfScope), which is low. Input with nothing to parse (empty, no letters,
+   not English, too long: `NLU.understand`) is OutOfScope with confidence 0. With
+   `unknown_word_discount`, `NLU.understand` multiplies q(act) by (known words + 1) / (words + 1)
+   (known = in the HRNN's training vocabulary): words no model has seen are no evidence for any
+   act, so gibberish gets a low confidence whatever the act.
 5. Slots: only for acts that take one (TakeToPlace: room, MoveRobot/TurnRobot: direction). Taken
    from the sources in `slot_preference` order among those that agree with the final act, then
    from the other source when its value is valid for the act (a slot missing from one source
-   may come from the other). An act without its slot gets no slot (the flow asks for it).
+   may come from the other). The RNN's value is used only when its value-layer probability is
+   at least `rnn_value_threshold` or Snips found a span of that slot (its entities match words
+   actually said): an RNN never invents a room for "take me to a department". An act without
+   its slot gets no slot (the flow asks for it).
 """
 from __future__ import annotations
 
@@ -34,6 +44,8 @@ FUSION_CONFIG = DATA_DIR / "fusion.yaml"
 @dataclass
 class FusionConfig:
     low_confidence: float = 0.5
+    rnn_value_threshold: float = 0.9
+    unknown_word_discount: bool = True
     slot_preference: tuple[str, ...] = ("snips", "rnn")
     min_latin_letter_share: float = 0.5
     max_chars: int = 500
@@ -42,7 +54,8 @@ class FusionConfig:
     def load(cls, path: Path = FUSION_CONFIG) -> "FusionConfig":
         with Path(path).open(encoding="utf-8") as fh:
             raw = yaml.safe_load(fh) or {}
-        cfg = cls(**{k: raw[k] for k in ("low_confidence", "min_latin_letter_share", "max_chars")
+        cfg = cls(**{k: raw[k] for k in ("low_confidence", "rnn_value_threshold", "unknown_word_discount",
+                                             "min_latin_letter_share", "max_chars")
                      if k in raw})
         if "slot_preference" in raw:
             cfg.slot_preference = tuple(raw["slot_preference"])
@@ -95,29 +108,44 @@ def _valid_slot(act: str, slots: dict[str, str]) -> dict[str, str]:
     return {name: slots[name]}
 
 
+def pool(pr: dict[str, float], ps: dict[str, float]) -> dict[str, float]:
+    """Linear opinion pool of two calibrated act distributions."""
+    return {a: (pr.get(a, 0.0) + ps.get(a, 0.0)) / 2.0 for a in ACTS}
+
+
+def _rnn_slot_usable(rnn: SourceResult, snips: SourceResult, act: str, cfg: FusionConfig) -> bool:
+    """An RNN value counts if its value layer is sure enough or Snips saw a span of that slot."""
+    name = ACT_SLOT.get(act)
+    return rnn.slot_confidence >= cfg.rnn_value_threshold or bool(name and name in snips.slots)
+
+
 def fuse(rnn: SourceResult, snips: SourceResult, cal: Calibration, cfg: FusionConfig) -> dict[str, Any]:
     """Final act, slots and confidence from both sources (see the module docstring)."""
     pr = calibrate(rnn.probs, cal.rnn)
     ps = calibrate(snips.probs, cal.snips)
+    q = pool(pr, ps)
     ar, as_ = max(pr, key=pr.__getitem__), max(ps, key=ps.__getitem__)
     cr, cs = pr[ar], ps[as_]
     if cr < cfg.low_confidence and cs < cfg.low_confidence:
-        act, conf, rule = "OutOfScope", 1.0 - max(cr, cs), "both-low"
+        act, rule = "OutOfScope", "both-low"
     elif ar == as_:
-        act, conf, rule = ar, 1.0 - (1.0 - cr) * (1.0 - cs), "agree"
+        act, rule = ar, "agree"
     else:
         act = ar if cr >= cs else as_
-        conf, rule = (pr[act] + ps[act]) / 2.0, "disagree-" + ("rnn" if cr >= cs else "snips")
+        rule = "disagree-" + ("rnn" if cr >= cs else "snips")
     by_name = {"rnn": (rnn, ar), "snips": (snips, as_)}
     ordered = [n for n in cfg.slot_preference if by_name[n][1] == act]
     ordered += [n for n in cfg.slot_preference if n not in ordered]
     slots: dict[str, str] = {}
     for name in ordered:
+        if name == "rnn" and not _rnn_slot_usable(rnn, snips, act, cfg):
+            continue
         slots = _valid_slot(act, by_name[name][0].slots)
         if slots:
             break
     sources = {
-        "rnn": {"act": ar, "slots": dict(rnn.slots), "confidence": round(cr, 4)},
+        "rnn": {"act": ar, "slots": dict(rnn.slots), "confidence": round(cr, 4),
+                "slot_confidence": round(float(rnn.slot_confidence), 4)},
         "snips": {"act": as_, "slots": dict(snips.slots), "confidence": round(cs, 4)},
     }
-    return {"act": act, "slots": slots, "confidence": round(float(conf), 4), "rule": rule, "sources": sources}
+    return {"act": act, "slots": slots, "confidence": round(float(q[act]), 4), "rule": rule, "sources": sources}

@@ -26,8 +26,11 @@ class RNNNLU:
         return self.model(*self.tok.encode([t[:MAX_CHARS] for t in texts]))
 
     def parse_batch(self, texts: list[str], temperature: float = 1.0) -> list[SourceResult]:
-        """Act probabilities (softmax of logits / temperature); the slot value is kept only when
-        the act takes that slot (TakeToPlace: room, Move/TurnRobot: direction; Turn: left/right)."""
+        """Act probabilities (softmax of logits / temperature) and, for an act that takes a slot
+        (TakeToPlace: room, Move/TurnRobot: direction; Turn: left/right), the value layer's
+        softmax over that act's values *and* "none". A value is reported only when the slot head
+        finds a slot and the value layer's best is not "none"; its probability is
+        `slot_confidence`, which the fusion thresholds (data/nlu/fusion.yaml)."""
         if not texts:
             return []
         out = self.logits(texts)
@@ -42,13 +45,18 @@ class RNNNLU:
                 results.append(SourceResult("OutOfScope", {}, 1.0, {"OutOfScope": 1.0}))
                 continue
             slots: dict[str, str] = {}
+            slot_conf = 0.0
             name = ACT_SLOT.get(act)
-            if name and hrnn.SLOTS[int(slot_idx[b])] != "none":
+            if name:
                 # the act's slot decides the allowed values (a mismatched slot head defers to it)
-                allowed = [i for i, v in enumerate(hrnn.VALUES) if v in hrnn_values(act)]
-                best = max(allowed, key=lambda i: float(value_raw[b, i]))
-                slots[name] = hrnn.VALUES[best]
-            results.append(SourceResult(act, slots, probs[act], probs))
+                allowed = [i for i, v in enumerate(hrnn.VALUES) if v in hrnn_values(act) or v == hrnn.NO_VALUE]
+                p = value_raw[b, allowed].softmax(-1)
+                k = int(p.argmax())
+                value = hrnn.VALUES[allowed[k]]
+                if value != hrnn.NO_VALUE and hrnn.SLOTS[int(slot_idx[b])] != "none":
+                    slots[name] = value
+                    slot_conf = float(p[k])
+            results.append(SourceResult(act, slots, probs[act], probs, slot_conf))
         return results
 
     def parse(self, text: str, temperature: float = 1.0) -> SourceResult:

@@ -32,6 +32,7 @@ class SourceResult:
     slots: dict[str, str]
     confidence: float
     probs: dict[str, float] = field(default_factory=dict)
+    slot_confidence: float = 1.0  # the RNN's value-layer probability; Snips' slots are span matches
 
     def public(self) -> dict[str, Any]:
         return {"act": self.act, "slots": dict(self.slots), "confidence": round(float(self.confidence), 4)}

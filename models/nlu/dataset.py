@@ -111,6 +111,17 @@ class _Generator:
         for pol, phrases in (act_spec.get("phrases") or {}).items():
             for p in phrases:
                 yield "phrase", p, (None if pol == "na" else int(pol)), f"ph:{p}"
+        # TakeToPlace that names no department ("take me somewhere"): no slot, the flow asks
+        rl_frac = float(act_spec.get("roomless_wrapper_fraction", 1.0))
+        for vp in act_spec.get("roomless_vps", []) or []:
+            for pol, wrappers in self.spec["wrappers"].items():
+                for w in wrappers:
+                    if rl_frac < 1.0 and self.rng.random() > rl_frac:
+                        continue
+                    yield "vp", w + "\x00" + vp, int(pol), f"rl:{vp}"
+        for pol, phrases in (act_spec.get("roomless_phrases") or {}).items():
+            for p in phrases:
+                yield "phrase", p, int(pol), f"rl:{p}"
 
     def _wrap(self, kind: str, template: str, filled_vp: str) -> str:
         if kind != "vp":

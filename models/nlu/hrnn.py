@@ -3,7 +3,8 @@
 Layer 1: a bidirectional GRU over the tokens; its hidden states are `utt_rep1` (pooled -> dialogue act).
 Layer 2: a GRU over the sequence of layer-1 states; pooled `utt_rep2` -> slot (none, room, direction).
 Layer 3: a GRU over the layer-2 states; pooled -> slot value, where the detected slot is the switch
-that masks which values are allowed (a room slot can only yield a room, ...).
+that masks which values are allowed (a room slot can only yield a room, ...). "none" is a value too:
+"take me somewhere" is TakeToPlace whose room value is none, so the model need not invent a room.
 
 Tokens are embedded as word vector + mean of hashed character 3-grams (fastText style), so typos
 and unseen words ("retial", "healthcre") still land near the words they resemble; training uses word
@@ -23,7 +24,8 @@ from torch import nn
 from models.nlu.dataset import ACT_SLOT, ACTS, MAX_WORDS, SLOT_VALUES, normalise
 
 SLOTS: tuple[str, ...] = ("none", "room", "direction")
-VALUES: tuple[str, ...] = SLOT_VALUES["room"] + SLOT_VALUES["direction"]
+NO_VALUE = "none"
+VALUES: tuple[str, ...] = (NO_VALUE,) + SLOT_VALUES["room"] + SLOT_VALUES["direction"]
 PAD, UNK, EMPTY = "<pad>", "<unk>", "<empty>"
 MAX_TOKENS = MAX_WORDS
 
@@ -114,7 +116,7 @@ class HRNN(nn.Module):
         mask = torch.zeros(len(SLOTS), len(VALUES), dtype=torch.bool)
         for s, name in enumerate(SLOTS):
             for v, value in enumerate(VALUES):
-                mask[s, v] = name != "none" and value in SLOT_VALUES[name]
+                mask[s, v] = value == NO_VALUE or (name != "none" and value in SLOT_VALUES[name])
         self.register_buffer("value_mask", mask)
 
     def _run(self, rnn: nn.GRU, x: torch.Tensor, lengths: torch.Tensor) -> torch.Tensor:
@@ -125,8 +127,8 @@ class HRNN(nn.Module):
 
     def forward(self, ids: torch.Tensor, grams: torch.Tensor, lengths: torch.Tensor,
                 slot: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
-        """Logits for act, slot and value. `slot` (teacher forcing) picks the value mask in
-        training; at inference the predicted slot does."""
+        """Logits for act, slot and value. `slot` (teacher forcing: the slot type the gold act
+        takes) picks the value mask in training; at inference the predicted slot does."""
         B, T = ids.shape
         g = self.grams(grams.view(B * T, -1)).view(B, T, -1)
         x = self.drop(self.word(ids) + g)
@@ -143,12 +145,18 @@ class HRNN(nn.Module):
         return {"act": act, "slot": slot_logits, "value": value, "value_raw": raw}
 
 
-def slot_target(act: str, slots: dict[str, str]) -> tuple[int, int]:
-    """(slot index, value index or -100 = ignore) for one example."""
+def slot_target(act: str, slots: dict[str, str]) -> tuple[int, int, int]:
+    """(slot index, value-mask switch, value index or -100 = ignore) for one example.
+
+    The slot head learns whether a value is present (none for "take me somewhere"); the value head
+    is switched by the slot type the act takes and learns the value *or* "none", so an act that
+    names no value trains the value layer to say so."""
     name = ACT_SLOT.get(act)
-    if not name or name not in slots:
-        return 0, -100
-    return SLOTS.index(name), VALUES.index(slots[name])
+    if not name:
+        return 0, 0, -100
+    if name not in slots:
+        return 0, SLOTS.index(name), VALUES.index(NO_VALUE)
+    return SLOTS.index(name), SLOTS.index(name), VALUES.index(slots[name])
 
 
 def save(model: HRNN, tok: Tokenizer, path: Path) -> None:
