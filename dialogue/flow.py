@@ -195,6 +195,8 @@ class DialogueFlow:
         if room:
             return self._navigate(room)
         asked = (nlu.get("slots") or {}).get("room")
+        if not asked and question is not None and question.expects == "accept" and question.slots.get("next"):
+            return self._navigate(question.slots["next"])   # "lead the way" to the proposed place
         return self._ask_room({"unknown": asked} if asked else None)
 
     def _on_Accept(self, nlu: dict[str, Any], question: Any) -> Decision:

@@ -1,7 +1,10 @@
 """One visitor session: NLU -> politeness features -> flow -> robot (HTTP) -> responses.
 
 The session owns the robot link: it runs the flow's commands, says every response through
-POST /speech, sends each utterance's DoP to POST /state/politeness, follows goals in a
+POST /speech, sends each utterance's politeness *class* (-1/0/1, the class the politeness model
+gave and the wording used) to POST /state/politeness, so the robot's LEDs, head and speed follow
+the same discretisation as the words (the server's own thresholds apply only to raw floats from
+other clients), follows goals in a
 background thread (events arrive while the visitor keeps talking), survives the server going
 away (the chat goes on and says so) and picks up again when it comes back.
 """
@@ -80,7 +83,7 @@ class Session:
         self.robot = robot
         self.log = InteractionLog(log)
         self.on_event = on_event
-        self.dops: list[float] = []
+        self.dops: list[int] = []       # politeness classes posted to the server, in order
         self._lock = threading.RLock()
         self._follower: GoalFollower | None = None
         self._watcher: ReconnectWatcher | None = None
@@ -111,8 +114,8 @@ class Session:
             self.flow.set_locations(self.robot.locations())
             state = self.robot.state()
             if self.timing.replay_politeness_on_reconnect and state.get("turns", 0) == 0:
-                for dop in self.dops:          # a restarted server: give it our history back
-                    self.robot.set_politeness(dop)
+                for cls in self.dops:          # a restarted server: give it our history back
+                    self.robot.set_politeness(cls)
         except ApiError:
             return False
         self.connected = True
@@ -161,11 +164,11 @@ class Session:
         nlu = self.nlu(text)
         feats = self.features(text)
         dop = float(feats.get("dop", 0.0))
-        politeness = int(feats.get("politeness", 0))
+        politeness = max(-1, min(1, int(feats.get("politeness", 0))))  # the model's class
         with self._lock:
             if not self.connected and self.robot is not None:
                 self._on_server_up()                      # quick check: is it back already?
-            self.dops.append(dop)
+            self.dops.append(politeness)
             decision = self.flow.on_user(nlu, dop, politeness)
             acts = decision.acts
             stop_first = decision.command is not None and decision.command.op == "stop"
@@ -175,7 +178,7 @@ class Session:
             state = None
             if self.connected:
                 try:
-                    state = self.robot.set_politeness(dop)
+                    state = self.robot.set_politeness(politeness)
                 except RobotUnavailable as exc:
                     pre_acts = self._lost(exc.message)
                 except ApiError:

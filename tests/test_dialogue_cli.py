@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.test_dialogue_client import server_missing, start_server
+from tests.test_dialogue_client import start_server
 from tests.test_dialogue_e2e import models
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -83,8 +83,7 @@ def test_plots_cli_rejects_a_broken_log(tmp_path: Path) -> None:
 def test_shipped_example_logs_plot(name: str, tmp_path: Path) -> None:
     from dialogue.plots import plot, read_log
     log = ROOT / "data" / "examples" / f"{name}_tour.jsonl"
-    if not log.exists():
-        pytest.skip(f"{log.name} is recorded from a real run once the server and models are in")
+    assert log.exists(), f"{log.name} missing: python -m scripts.record_dialogue_examples"
     records = read_log(log)
     turns = [r for r in records if r["type"] == "turn"]
     assert turns and all(t["state"] for t in turns)
@@ -95,8 +94,6 @@ def test_shipped_example_logs_plot(name: str, tmp_path: Path) -> None:
 @pytest.mark.slow
 def test_make_run_on_a_taken_port() -> None:
     models()
-    if server_missing():
-        pytest.skip(server_missing())
     with socket.socket() as taken:
         taken.bind(("127.0.0.1", 0))
         taken.listen()

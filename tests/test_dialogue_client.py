@@ -14,20 +14,8 @@ ROOT = Path(__file__).resolve().parents[1]
 TIME_SCALE = 20.0
 
 
-def server_missing() -> str | None:
-    """Why the live server cannot run yet (the pieces other engineers are building), or None."""
-    for rel in ("server/__main__.py", "server/backends/sim.py", "robot_sim/sim.py",
-                "data/locations.yaml", "tests/support/live_server.py"):
-        if not (ROOT / rel).exists():
-            return f"waits for {rel} (robot server / sim not in the tree yet)"
-    return None
-
-
 def start_server(*args: str, **kw):
-    """A started LiveServer (caller closes it), or a skip while the server is not in the tree."""
-    reason = server_missing()
-    if reason:
-        pytest.skip(reason)
+    """A started LiveServer (caller closes it). A missing or broken server fails the test."""
     from tests.support.live_server import LiveServer
     return LiveServer(*args, time_scale=kw.pop("time_scale", TIME_SCALE), **kw).start()
 

@@ -12,45 +12,38 @@ from typing import Any, Callable, Iterator
 import pytest
 
 from dialogue.robot_client import RobotClient
-from dialogue.session import Session
+from dialogue.session import Session, load_config
 from tests.test_dialogue_client import start_server
 
 EVENT_WAIT_WALL_S = 150.0
 
 
 def features_model() -> Any:
-    """The real politeness features, or a skip naming what is missing."""
-    try:
-        from dialogue.features import analyse
-        analyse("hello")
-    except (ImportError, FileNotFoundError, OSError) as exc:
-        pytest.skip(f"waits for the trained politeness model ({type(exc).__name__}: {exc})")
+    """The real politeness features; a missing or broken model fails the test."""
+    from dialogue.features import analyse
+    analyse("hello")
     return analyse
 
 
 def models() -> tuple[Any, Any]:
-    """The real NLU and politeness features, or a skip naming what is missing."""
-    analyse = features_model()
-    try:
-        from dialogue.nlu import understand
-        understand("hello")
-    except (ImportError, FileNotFoundError, OSError) as exc:
-        pytest.skip(f"waits for the trained NLU models ({type(exc).__name__}: {exc})")
-    return understand, analyse
+    """The real NLU and politeness features; a missing or broken checkpoint fails the test."""
+    from dialogue.nlu import understand
+    understand("hello")
+    return understand, features_model()
 
 
 class Visitor:
     """A session plus the events it emitted, so a test can wait for 'arrived'."""
 
     def __init__(self, url: str | None, log: Path | None = None, seed: int = 0,
-                 nlu: Callable[[str], dict] | None = None) -> None:
+                 nlu: Callable[[str], dict] | None = None, config: dict | None = None) -> None:
         if nlu is None:
             nlu, analyse = models()
         else:
             analyse = features_model()
         self.events: "queue.Queue[dict]" = queue.Queue()
         robot = RobotClient(url, timeout=10) if url else None
-        self.session = Session(robot, nlu, analyse, seed=seed, log=log, on_event=self._on)
+        self.session = Session(robot, nlu, analyse, seed=seed, log=log, on_event=self._on, config=config)
         self.said: list[str] = []
 
     def _on(self, record: dict) -> None:
@@ -113,9 +106,19 @@ def tour(live, visitor: Visitor, first: str, accept: list[str], last: list[str])
     return visited, turns[-1] if turns else {}
 
 
+def driven_speed(records: list[dict]) -> float:
+    """90th percentile of the planar speed sampled (GET /robot, by the follower) while navigating."""
+    v = sorted(math.hypot(r["velocity"]["vx"], r["velocity"]["vy"]) for r in records
+               if r["type"] == "pose" and r.get("mode") == "navigating" and r.get("velocity"))
+    assert len(v) >= 10, f"only {len(v)} pose samples while navigating"
+    return v[int(0.9 * (len(v) - 1))]
+
+
 @pytest.mark.slow
 def test_polite_and_impatient_tours(fresh, tmp_path: Path) -> None:
-    polite = Visitor(fresh.url, log=tmp_path / "polite.jsonl", seed=1)
+    cfg = load_config()
+    cfg.setdefault("robot", {})["log_pose_every_wall_s"] = 0.05   # enough speed samples at 20x
+    polite = Visitor(fresh.url, log=tmp_path / "polite.jsonl", seed=1, config=cfg)
     greet = polite.say("Hello, how are you?")
     assert greet["act"] == "Greeting" and greet["responses"]
     visited, end = tour(fresh, polite, "Could you please show me the retail department?",
@@ -127,7 +130,7 @@ def test_polite_and_impatient_tours(fresh, tmp_path: Path) -> None:
     polite.session.close()
 
     fresh.post("/state/reset")
-    rude = Visitor(fresh.url, log=tmp_path / "rude.jsonl", seed=1)
+    rude = Visitor(fresh.url, log=tmp_path / "rude.jsonl", seed=1, config=cfg)
     visited_rude, end = tour(fresh, rude, "Take me to the tourism department now.",
                              ["yes hurry up", "yes come on"], ["no"])
     assert len(visited_rude) == 3 and visited_rude[0] == "tourism"
@@ -137,11 +140,19 @@ def test_polite_and_impatient_tours(fresh, tmp_path: Path) -> None:
 
     assert polite_state["dop_sum"] > 0 > rude_state["dop_sum"]
     assert rude_state["actuators"]["max_vel_xy"] > polite_state["actuators"]["max_vel_xy"]
+    from dialogue.plots import plot, read_log
+    logs = {name: read_log(tmp_path / f"{name}.jsonl") for name in ("polite", "rude")}
+    # one discretisation: the server's last DoP is the class the turn's wording used
+    for records in logs.values():
+        turns = [r for r in records if r["type"] == "turn" and r["state"]]
+        assert turns and all(t["state"]["last_dop"] == t["politeness"] for t in turns), turns
+    # what was driven, not only what was configured: the robot's speed sampled while navigating
+    speeds = {name: driven_speed(records) for name, records in logs.items()}
+    assert speeds["rude"] > speeds["polite"] > 0.05, speeds
     assert set(polite.said).isdisjoint(rude.said)
     # the warmer guide talks more
     assert sum(map(len, polite.said)) / len(polite.said) > sum(map(len, rude.said)) / len(rude.said)
     # the logs plot
-    from dialogue.plots import plot, read_log
     png = plot(read_log(tmp_path / "polite.jsonl"), tmp_path / "polite.png")
     assert png.stat().st_size > 10_000
 

@@ -72,6 +72,14 @@ def test_missing_room_is_asked_and_a_bare_answer_fills_it(flow: DialogueFlow) ->
     assert d.command == Command("navigate", {"location_id": "healthcare"})
 
 
+def test_roomless_request_after_a_proposal_goes_to_the_proposed_place(flow: DialogueFlow) -> None:
+    start(flow, flow.on_user(nlu("TakeToPlace", room="tourism")), "g1")
+    acts = flow.on_event("succeeded", {"id": "g1", "status": "succeeded"})
+    proposed = acts[0].slots["next"]
+    d = flow.on_user(nlu("TakeToPlace", "lead the way"))
+    assert d.command == Command("navigate", {"location_id": proposed})
+
+
 def test_unknown_room_is_asked_again(flow: DialogueFlow) -> None:
     d = flow.on_user(nlu("TakeToPlace", "take me to the cafeteria", room="cafeteria"))
     assert [a.act for a in d.acts] == ["UnknownRoom"]

@@ -1,7 +1,7 @@
-"""The session's robot link against the real server + sim: a tour, "stop" mid-navigation, the
-server killed mid-tour and restarted. The NLU's output is given as a table (what the NLU
-says for these utterances), so what is tested is the session, the flow, the goal follower,
-the reconnect logic and the robot; the politeness model is the real one."""
+"""The session's robot link against the real server + sim, with the real NLU and politeness
+models: a tour with a missing room, "stop" mid-navigation, the server killed mid-tour and
+restarted. Only the unreachable-place test gives the NLU's output directly (no NLU knows a
+"storage" room: that test is about the server's 409 reaching the visitor)."""
 from __future__ import annotations
 
 import math
@@ -17,29 +17,20 @@ from tests.test_dialogue_e2e import Visitor, fresh, live, near  # noqa: F401  (f
 
 ROOT = Path(__file__).resolve().parents[1]
 
-NLU = {
-    "could you please take me to the healthcare department": ("TakeToPlace", {"room": "healthcare"}),
-    "could you please take me to the education department": ("TakeToPlace", {"room": "education"}),
-    "could you please take me to the tourism department": ("TakeToPlace", {"room": "tourism"}),
-    "could you show me around please": ("TakeToPlace", {}),
-    "retail": ("OutOfScope", {}),
-    "yes please": ("Accept", {}),
-    "stop": ("AbortRobot", {}),
-    "could you turn left please": ("TurnRobot", {"direction": "left"}),
-    "could you please take me to the storage room": ("TakeToPlace", {"room": "storage"}),
-}
 
-
-def table_nlu(text: str) -> dict:
-    act, slots = NLU[text.lower().strip(" ?.!")]
-    return {"text": text, "act": act, "slots": slots, "confidence": 1.0, "sources": {"table": act}}
+def storage_nlu(text: str) -> dict:
+    """What an NLU trained with a storage room would say: a room the server cannot reach."""
+    return {"text": text, "act": "TakeToPlace", "slots": {"room": "storage"}, "confidence": 1.0,
+            "sources": {}}
 
 
 def test_tour_with_a_missing_room_and_a_turn(fresh) -> None:
-    v = Visitor(fresh.url, nlu=table_nlu)
-    assert v.say("Could you show me around please?")["system_acts"] == ["AskRoom"]
+    v = Visitor(fresh.url)
+    ask = v.say("Could you show me around please?")
+    assert (ask["act"], ask["slots"], ask["system_acts"]) == ("TakeToPlace", {}, ["AskRoom"]), ask
     go = v.say("retail")
-    assert go["system_acts"] == ["LeadTo"] and go["state"]["dop_sum"] > 0
+    assert go["act"] == "TakeToPlace" and go["system_acts"] == ["LeadTo"], go
+    assert go["state"]["dop_sum"] > 0
     arrived = v.wait("arrived")
     assert arrived["location"] == "retail" and arrived["system_acts"] == ["FinishedOne"]
     assert near(fresh, "retail")
@@ -52,7 +43,7 @@ def test_tour_with_a_missing_room_and_a_turn(fresh) -> None:
 
 
 def test_stop_mid_navigation_keeps_the_robot_still(fresh) -> None:
-    v = Visitor(fresh.url, nlu=table_nlu)
+    v = Visitor(fresh.url)
     v.say("Could you please take me to the tourism department?")
     v.wait("progress")
     turn = v.say("stop")
@@ -73,7 +64,7 @@ def test_stop_mid_navigation_keeps_the_robot_still(fresh) -> None:
 
 
 def test_server_killed_mid_tour_and_client_recovers(fresh) -> None:
-    v = Visitor(fresh.url, nlu=table_nlu)
+    v = Visitor(fresh.url)
     v.say("Could you please take me to the healthcare department?")
     v.wait("progress")
     fresh.kill()
@@ -103,7 +94,7 @@ def test_unreachable_place_is_told_with_the_servers_reason(tmp_path: Path) -> No
     path.write_text(yaml.safe_dump(raw))
     srv = start_server("--locations", str(path))
     try:
-        v = Visitor(srv.url, nlu=table_nlu)
+        v = Visitor(srv.url, nlu=storage_nlu)
         turn = v.say("Could you please take me to the storage room?")
         assert turn["system_acts"] == ["NoPath"]
         assert "storage room" in turn["responses"][0] and "wall" in turn["responses"][0]
