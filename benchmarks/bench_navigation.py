@@ -1,7 +1,7 @@
 """Navigation figures on this machine: planning on the lab map (compiled MCP vs plain-Python
 A*), costmap build (lab, shared warehouse), localizer update per scan, localizer accuracy on
 the sim with odometry noise, and the 12 department pairs driven on the pybullet sim (time, path
-length, control-loop rate)."""
+length, control-loop rate, and the localizer's maximum error per pair with odometry noise)."""
 from __future__ import annotations
 
 import itertools
@@ -144,7 +144,9 @@ def bench_localizer_sim(config: NavConfig, time_scale: float = 15.0, noise: floa
         backend.shutdown()
 
 
-def bench_tour(config: NavConfig, time_scale: float = 15.0) -> None:
+def bench_tour(config: NavConfig, time_scale: float = 15.0, noise: float = 0.03) -> None:
+    """All 12 department pairs with odometry noise and AMCL: per pair the localizer's maximum
+    error against the ground truth (sampled from one sim step each), time, path, final error."""
     try:
         from server.backends.sim import SimBackend
         from server.goals import Goal
@@ -155,28 +157,40 @@ def bench_tour(config: NavConfig, time_scale: float = 15.0) -> None:
     locs = {l["id"]: l for l in LOCS["locations"]}
     first = next(iter(locs.values()))
     backend = SimBackend(ROOT / "data" / "maps" / "lab.yaml", Pose2D(first["x"], first["y"], first["theta"]),
-                         time_scale=time_scale)
+                         time_scale=time_scale, odom_noise=noise)
     backend.start()
     nav = Navigator(backend, backend.grid, config)
     nav.start()
     here, todo = first["id"], list(itertools.permutations(locs, 2))
-    print(f"sim tour, time scale {time_scale}: from -> to, robot seconds, path m, final error m / deg")
+    print(f"sim tour, time scale {time_scale}, odometry noise {noise}, localizer {config.localizer.mode}: from -> to, "
+          "robot seconds, path m, max estimate error cm, final ground-truth error m / deg")
+    worst = []
     try:
         while todo:
             pair = next((p for p in todo if p[0] == here), todo[0])
             for target in ([pair[0]] if pair[0] != here else []) + [pair[1]]:
                 loc = locs[target]
                 goal = nav.go_to_pose(Pose2D(loc["x"], loc["y"], loc["theta"]), Goal(kind="navigate", target={}))
-                goal.wait(120)
+                errors = [0.0]
+                deadline = time.monotonic() + 120
+                while not goal.wait(0.01) and time.monotonic() < deadline:
+                    t = backend.time()
+                    o, truth = backend.get_robot_position(), backend.get_true_position()
+                    if backend.time() == t:
+                        est = nav.localizer.pose(o)
+                        errors.append(math.hypot(est.x - truth.x, est.y - truth.y) * 100)
             t = backend.get_true_position()
             loc = locs[pair[1]]
             length = sum(math.dist(a, b) for a, b in zip(goal.path, goal.path[1:]))
             err = math.hypot(t.x - loc["x"], t.y - loc["y"])
             dth = math.degrees(abs((t.theta - loc["theta"] + math.pi) % (2 * math.pi) - math.pi))
+            worst.append(max(errors))
             print(f"  {pair[0]:>10} -> {pair[1]:<10} {goal.status:9} {goal.elapsed_s:6.1f} s  {length:5.1f} m  "
-                  f"{err:.3f} m / {dth:.1f} deg  collisions {backend.collision_count()}")
+                  f"max {max(errors):5.1f} cm  {err:.3f} m / {dth:.1f} deg  collisions {backend.collision_count()}")
             todo.remove(pair)
             here = pair[1]
+        print(f"  max estimate error per pair, cm  {stats(worst)}  max {max(worst):.1f}; "
+              f"pairs over 10 cm: {sum(w > 10 for w in worst)}")
         print(f"  control loop {nav.cycles / max(backend.time(), 1e-9):.1f} cycles per robot s "
               f"(target {config.controller.frequency_hz:.0f})")
     finally:

@@ -22,6 +22,13 @@ planner:
   los_cost_margin: 20         # a shortcut may not cross cells costlier than the path it replaces + this
   los_max_cost: 200           # ...nor above this (~5 cm beyond the inscribed radius) unless the grid route is (doorways)
   path_spacing: 0.05          # resampled path spacing for the controller
+  # coastal navigation: Pepper's lasers reach 3 m, so in the middle of a big room no beam returns
+  # and the localizer can only follow (drifting) odometry; routes pay extra where every wall is
+  # farther than coastal_range (+ coastal_ramp), so they keep a wall in the lasers' view
+  coastal_range: 2.0          # no extra cost within this distance of a map wall
+  coastal_ramp: 0.5           # the extra rises linearly to coastal_cost over this distance
+  coastal_cost: 2.0           # extra traversal cost per metre (neutral_cost is 1)
+  coastal_margin: 0.1         # a shortcut may not go more than this farther from the walls than its route
 controller:
   frequency_hz: 15.0
   lookahead_min: 0.3
@@ -52,6 +59,9 @@ controller:
 localizer:
   mode: amcl                  # "amcl" (particle filter on the scan) or "odometry" (trust odometry)
   scan_source: laser          # scan used for localization: "laser" or "depth"
+  depth_assist: true          # with scan_source laser, also weigh the head's virtual laser (3.5 m, 58 deg, 5 Hz):
+                              #   door edges ahead pin the position along a corridor ~0.5 m sooner
+  depth_min_d: 0.01           # ...each fresh depth scan after this much motion
   num_particles: 600          # while the estimate is spread out (start, after a blind stretch)
   min_particles: 250          # once converged (spread < converged_std_xy): the update cost is linear in this
   max_beams: 45
@@ -63,7 +73,8 @@ localizer:
   update_min_a: 0.05          # ...or this much rotation
   update_period_s: 0.5        # ...or this long while the estimate is still spread out
   resample_interval: 2
-  alpha_trans: 0.08           # odometry noise: translation error per metre moved
+  alpha_trans: 0.15           # odometry noise: translation error per metre moved (the sim at noise 0.03
+                              #   drifts 5-16 cm over 3 m along a corridor: a wider cloud still holds the truth)
   alpha_rot: 0.05             # rotation error per radian turned
   alpha_trans_rot: 0.1        # rotation error per metre moved
   init_std_xy: 0.05          # the start pose is known; set_initial_pose(std_xy=...) for a rough guess

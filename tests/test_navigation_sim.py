@@ -31,8 +31,9 @@ def angle_diff(a: float, b: float) -> float:
 
 
 def session(start: Pose2D, noise: float | None = None, scan_source: str = "laser", time_scale: float = TIME_SCALE,
-            **overrides):
-    backend = sim_backend.SimBackend(MAP, start, time_scale=time_scale, odom_noise=noise, scan_source=scan_source)
+            seed: int = 0, **overrides):
+    backend = sim_backend.SimBackend(MAP, start, time_scale=time_scale, odom_noise=noise, scan_source=scan_source,
+                                     seed=seed)
     backend.start()
     config = NavConfig.load()
     config.costmap.obstacle_layer.source = config.localizer.scan_source = scan_source  # as --scan-source does

@@ -44,6 +44,10 @@ class PlannerConfig:
     los_cost_margin: int = 20
     los_max_cost: int = 200
     path_spacing: float = 0.05
+    coastal_range: float = 2.0    # coastal navigation: cells farther than this from every wall...
+    coastal_ramp: float = 0.5     # ...cost more, rising to the full extra over this distance
+    coastal_cost: float = 0.0     # extra traversal cost per metre where no wall is within laser view
+    coastal_margin: float = 0.1   # a shortcut may not go more than this further from the walls than its route
 
 
 @dataclass
@@ -80,6 +84,8 @@ class ControllerConfig:
 class LocalizerConfig:
     mode: str = "amcl"
     scan_source: str = "laser"
+    depth_assist: bool = False    # also weigh the head's virtual laser (depth scan) when scan_source is laser
+    depth_min_d: float = 0.01     # a depth scan is used after this much motion since the last filter run
     num_particles: int = 600
     min_particles: int = 250
     max_beams: int = 45

@@ -90,9 +90,10 @@ class Localizer:
             return float(math.sqrt(np.average((self.particles[:, 0] - mx) ** 2 + (self.particles[:, 1] - my) ** 2,
                                               weights=w)))
 
-    def update(self, odom: Pose2D, scan: LaserScan | None, now: float) -> bool:
+    def update(self, odom: Pose2D, scan: LaserScan | None, now: float, min_d: float | None = None) -> bool:
         """Motion update from odometry, then (when moved enough, or periodically while
-        unconverged) a measurement update and resampling; True if the filter ran."""
+        unconverged) a measurement update and resampling; True if the filter ran. `min_d`
+        overrides `update_min_d` (a second sensor's scan between two laser scans)."""
         c = self.config
         if c.mode == "odometry":
             return False
@@ -101,7 +102,8 @@ class Localizer:
         with self._lock:
             last = self._last_odom
             delta = compose(inverse(last), odom) if last is not None else Pose2D()
-            moved = math.hypot(delta.x, delta.y) >= c.update_min_d or abs(delta.theta) >= c.update_min_a
+            min_d = c.update_min_d if min_d is None else min_d
+            moved = math.hypot(delta.x, delta.y) >= min_d or abs(delta.theta) >= c.update_min_a
             unsure = now - self._last_update_t >= c.update_period_s and self.spread() > c.converged_std_xy
             if not (moved or unsure) or scan is None:
                 return False

@@ -48,6 +48,7 @@ class Navigator:
         self._best_remaining = math.inf
         self._best_t = 0.0
         self._last_scan_stamp: float | None = None
+        self._last_depth_stamp: float | None = None
         self._last_obstacle_t = -math.inf
         self._odom_history: deque[tuple[float, Pose2D]] = deque(maxlen=16)
         self.last_scan = None      # the obstacle-layer scan last used (for /map.png)
@@ -139,8 +140,7 @@ class Navigator:
         next_t = self.backend.time()
         while not self._stop.is_set():
             try:
-                now = self.backend.time()
-                odom = self.backend.get_robot_position()
+                now, odom = self._read_odometry()
                 self._sense(now, odom)
                 with self._lock:
                     if self._goal is not None and self._goal.is_active:
@@ -151,6 +151,23 @@ class Navigator:
                 self._abort(f"navigation failed: {exc}")
                 self._stop.wait(0.05)
             next_t = self._pace(next_t + period, period)
+
+    def _read_odometry(self) -> tuple[float, Pose2D]:
+        """Odometry and the robot time it belongs to. The robot moves between two calls (a sim
+        at 15x steps ~20 times while this thread waits for the GIL), and an odometry reading
+        paired with an earlier time makes the localizer lag the robot by that much motion
+        (7 cm at 0.35 m/s); so the read is bracketed by two clock reads, the tightest of a few
+        tries wins, and its midpoint is the stamp."""
+        best: tuple[float, float, Pose2D] | None = None
+        for _ in range(3):
+            t0 = self.backend.time()
+            odom = self.backend.get_robot_position()
+            t1 = self.backend.time()
+            if best is None or t1 - t0 < best[0]:
+                best = (t1 - t0, 0.5 * (t0 + t1), odom)
+            if t1 == t0:
+                break
+        return best[1], best[2]
 
     def _pace(self, next_t: float, period: float) -> float:
         """Sleep until robot time `next_t`, minus the typical wake-up lateness (a sim running
@@ -178,6 +195,8 @@ class Navigator:
             self.localizer.update(self._odom_at(scan.stamp, odom), scan, now)
         if fresh:
             self._last_scan_stamp = scan.stamp
+        if lc.mode == "amcl" and lc.depth_assist and lc.scan_source == "laser":
+            self._depth_assist(now, odom)
         if oc.enabled and now - self._last_obstacle_t >= oc.update_period_s:
             obs = scan if oc.source == lc.scan_source else (
                 self.backend.get_scan() if oc.source == "laser" else self.backend.get_depth_scan())
@@ -185,6 +204,16 @@ class Navigator:
                 self._costmap.update_scan(self.localizer.pose(odom), obs, now)
                 self.last_scan = obs
                 self._last_obstacle_t = now
+
+    def _depth_assist(self, now: float, odom: Pose2D) -> None:
+        """The paper's virtual laser as a second localizer input: the head camera looks 3.5 m
+        ahead with 160 columns, where the base lasers' front sector has 15 beams out to 3 m,
+        so door edges and corridor ends ahead pin the position along a corridor sooner."""
+        depth = self.backend.get_depth_scan()
+        if depth is None or depth.stamp == self._last_depth_stamp:
+            return
+        self._last_depth_stamp = depth.stamp
+        self.localizer.update(self._odom_at(depth.stamp, odom), depth, now, min_d=self.config.localizer.depth_min_d)
 
     def _odom_at(self, stamp: float, latest: Pose2D) -> Pose2D:
         """Odometry interpolated at robot time `stamp` from the recent cycles."""

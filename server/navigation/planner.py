@@ -41,11 +41,22 @@ class Plan:
     extra: dict = field(default_factory=dict)
 
 
-def traversal_costs(cost: np.ndarray, config: PlannerConfig) -> np.ndarray:
-    """Per-cell cost per metre; inf where the robot's centre may not go (>= inscribed)."""
+def traversal_costs(cost: np.ndarray, config: PlannerConfig, blind: np.ndarray | None = None) -> np.ndarray:
+    """Per-cell cost per metre; inf where the robot's centre may not go (>= inscribed).
+    `blind` (0..100, see `blindness`) adds the coastal-navigation term."""
     out = config.neutral_cost + config.cost_factor * (cost.astype(np.float64) / 252.0)
+    if blind is not None and config.coastal_cost > 0:
+        out += config.coastal_cost * (blind.astype(np.float64) / 100.0)
     out[cost >= INSCRIBED] = np.inf
     return out
+
+
+def blindness(static_dist_m: np.ndarray, config: PlannerConfig) -> np.ndarray:
+    """Coastal navigation (uint8, 0..100): how far a cell is beyond the lasers' view of the
+    map's walls. Pepper's lasers reach 3 m; where no wall is within ~2.5 m the localizer has
+    nothing to see and follows odometry, so routes that keep a wall in view stay localized."""
+    ramp = max(config.coastal_ramp, 1e-3)
+    return (100.0 * np.clip((static_dist_m - config.coastal_range) / ramp, 0.0, 1.0)).astype(np.uint8)
 
 
 def coarsen(cost: np.ndarray, factor: int) -> np.ndarray:
@@ -64,13 +75,26 @@ class GlobalPlanner:
         # per costmap change (building the graph is ~1/3 of a search on the lab map)
         self._cache: dict[tuple[int, int, int], tuple[np.ndarray, MCP_Geometric]] = {}
         self._search_lock = threading.Lock()   # an MCP object holds its search state
+        self._blind: tuple[int, np.ndarray] | None = None   # per costmap: its static blindness
+
+    def blindness(self, costmap: Costmap) -> np.ndarray | None:
+        """The costmap's coastal term (static walls only; computed once per costmap), or None."""
+        if self.config.coastal_cost <= 0:
+            return None
+        cached = self._blind
+        if cached is None or cached[0] != id(costmap):
+            cached = self._blind = (id(costmap), blindness(costmap.static_dist, self.config))
+        return cached[1]
 
     def _entry(self, costmap: Costmap, cost: np.ndarray, factor: int) -> tuple[np.ndarray, MCP_Geometric]:
         key = (id(costmap), costmap.version if cost is costmap.cost else -id(cost), factor)
         entry = self._cache.get(key)
         if entry is None:
             src = cost if factor == 1 else coarsen(cost, factor)
-            costs = traversal_costs(src, self.config)
+            blind = self.blindness(costmap)
+            if blind is not None and factor > 1:
+                blind = coarsen(blind, factor)
+            costs = traversal_costs(src, self.config, blind)
             entry = (costs, MCP_Geometric(costs, fully_connected=True))
             if len(self._cache) >= 4:
                 self._cache.pop(next(iter(self._cache)))
@@ -197,6 +221,12 @@ class GlobalPlanner:
         fr, fc = dy / grid.resolution, dx / grid.resolution
         h, w = cost.shape
         flat = cost.ravel()
+        # coastal navigation: a shortcut may not leave the walls' view more than its route does
+        blind = self.blindness(costmap)
+        margin = int(round(100 * self.config.coastal_margin / max(self.config.coastal_ramp, 1e-3)))
+        bflat = blind.ravel() if blind is not None else None
+        per_blind = (costmap.cells_cost(*grid.world_to_cells(raw[:, 0], raw[:, 1]), cost=blind).astype(int)
+                     if blind is not None else None)
 
         def ok(i: int, j: int) -> bool:
             limit = self._limit(int(per_point[i:j + 1].max()))
@@ -204,7 +234,10 @@ class GlobalPlanner:
             t = np.linspace(0.0, 1.0, n + 1)
             rows = np.clip((fr[i] + t * (fr[j] - fr[i])).astype(np.int64), 0, h - 1)
             cols = np.clip((fc[i] + t * (fc[j] - fc[i])).astype(np.int64), 0, w - 1)
-            return int(flat[rows * w + cols].max()) <= limit
+            cells = rows * w + cols
+            if bflat is not None and int(bflat[cells].max()) > int(per_blind[i:j + 1].max()) + margin:
+                return False
+            return int(flat[cells].max()) <= limit
 
         keep = [0]
         i, n = 0, len(raw)
@@ -234,6 +267,8 @@ class GlobalPlanner:
             cut[0::2], cut[1::2] = 0.75 * a + 0.25 * b, 0.25 * a + 0.75 * b
             cand = np.vstack([pts[:1], cut[1:-1], pts[-1:]])
             if int(costmap.segment_costs(cand, cost).max()) > limit:
+                break
+            if blind is not None and int(costmap.segment_costs(cand, blind).max()) > int(per_blind.max()) + margin:
                 break
             pts = cand
         return pts
