@@ -199,3 +199,36 @@ def test_planning_on_shared_maps(shared_data, name):
         assert plan.path[-1] == pytest.approx(e)
     if name == "nav2/warehouse":
         assert plan.coarsening > 1
+
+
+def _farthest_from_walls(cm: Costmap, path: list) -> float:
+    """The largest distance from a map wall along the waypoint polyline (sampled every 2.5 cm)."""
+    pts = np.asarray(path, dtype=np.float64)
+    samples = np.vstack([a + (b - a) * t for a, b in zip(pts, pts[1:]) for t in np.linspace(0, 1, 40)])
+    rows, cols = cm.grid.world_to_cells(samples[:, 0], samples[:, 1])
+    return float(cm.static_dist[rows, cols].max())
+
+
+def test_coastal_routes_keep_a_wall_within_laser_range_on_every_lab_pair():
+    """Pepper's lasers reach 3 m: with the coastal term every route between two departments stays
+    within 2.5 m of a wall (the tourism room's middle is ~3.3 m from all of them); without it
+    the straight shortcut across that room is taken."""
+    import itertools
+    from pathlib import Path
+    import yaml
+    root = Path(__file__).resolve().parents[1]
+    locs = {l["id"]: l for l in yaml.safe_load((root / "data" / "locations.yaml").read_text())["locations"]}
+    config = NavConfig.load()
+    assert config.planner.coastal_cost > 0
+    grid = load_map(root / "data" / "maps" / "lab.yaml")
+    cm = Costmap(grid, config.costmap)
+    coastal, plain = GlobalPlanner(config.planner), GlobalPlanner(PlannerConfig(**{**vars(config.planner),
+                                                                                 "coastal_cost": 0.0}))
+    worst_plain = 0.0
+    for a, b in itertools.permutations(locs, 2):
+        start, goal = (locs[a]["x"], locs[a]["y"]), (locs[b]["x"], locs[b]["y"])
+        plan = coastal.plan(cm, start, goal)
+        assert _farthest_from_walls(cm, plan.path) <= 2.5, (a, b)
+        assert int(cm.segment_costs(plan.path).max()) < INSCRIBED, (a, b)
+        worst_plain = max(worst_plain, _farthest_from_walls(cm, plain.plan(cm, start, goal).path))
+    assert worst_plain > 2.8, worst_plain   # the term is what keeps the walls in view
