@@ -49,7 +49,7 @@ def render(layout: dict) -> tuple[np.ndarray, dict]:
         grid[_cells(rect, ox, oy, res, grid.shape)] = OCC_PX
     for door in layout.get("doors", []):
         grid[_cells(door["rect"], ox, oy, res, grid.shape)] = FREE_PX
-    for item in layout.get("furniture", []):
+    for item in layout.get("furniture", []) + layout.get("fixtures", []):
         grid[_cells(item["rect"], ox, oy, res, grid.shape)] = OCC_PX
     meta = {"image": f"{layout['name']}.pgm", "mode": "trinary", "resolution": res,
             "origin": [ox, oy, 0.0], "negate": 0, "occupied_thresh": 0.65, "free_thresh": 0.196}

@@ -1,6 +1,9 @@
 # Source of data/maps/lab.{pgm,yaml}: regenerate with `python -m robot_sim.make_lab_map`.
 # A 20 x 14 m lab: an entrance hall, a main corridor (y 5..7), a side corridor (x 9..11) and the
 # four departments as rooms with 1.5 m doorways. Coordinates in metres, map frame.
+# The main corridor has pilasters (0.3 m wide, 0.15 m deep) on alternating sides every ~1.2-2.3 m,
+# as real corridors have door frames and pillars: straight parallel walls alone give identical
+# scans all along, and nothing would pin the localizer's position along the corridor.
 name: lab
 resolution: 0.05
 building: [0.0, 0.0, 20.0, 14.0]   # xmin, ymin, xmax, ymax: free inside, walls drawn on it
@@ -30,3 +33,9 @@ furniture:                         # occupied rectangles inside rooms
   - {name: classroom desks, rect: [1.0, 11.5, 3.0, 12.5]}
   - {name: tourism map table, rect: [17.5, 11.0, 19.0, 12.5]}
   - {name: reception desk, rect: [0.6, 0.6, 1.6, 1.4]}
+fixtures:                          # occupied rectangles on the corridor walls (grid faces: y 5.1, 6.9)
+  - {name: pilaster N1, rect: [5.2, 6.75, 5.5, 6.9]}     # east frame of the education door
+  - {name: pilaster S1, rect: [7.5, 5.1, 7.8, 5.25]}     # ~1 m west of the retail door
+  - {name: pilaster S2, rect: [11.9, 5.1, 12.2, 5.25]}
+  - {name: pilaster N2, rect: [13.4, 6.75, 13.7, 6.9]}
+  - {name: pilaster S3, rect: [14.4, 5.1, 14.7, 5.25]}   # ~1 m west of the healthcare door
