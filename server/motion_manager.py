@@ -12,23 +12,13 @@ import threading
 from collections import OrderedDict
 from typing import Any
 
-from server.backends.base import Pose2D, RobotBackend
+from server.backends.base import Pose2D, RobotBackend, compose, wrap_angle as wrap
 from server.goals import Goal
 
 log = logging.getLogger("polinav.motion")
 MOVE_TO_POLL_S = 0.1          # robot seconds between move_to progress updates
 ARRIVED_M, ARRIVED_RAD = 0.02, math.radians(1.0)  # move_to reached: the contract's <= 2 cm, <= 1 deg
 KEEP_GOALS = 500              # finished goals kept for GET /navigation/goals/{id}
-
-
-def compose(base: Pose2D, dx: float, dy: float, dth: float) -> Pose2D:
-    """The pose reached from `base` by a move (dx, dy, dth) in the robot frame."""
-    c, s = math.cos(base.theta), math.sin(base.theta)
-    return Pose2D(base.x + c * dx - s * dy, base.y + s * dx + c * dy, wrap(base.theta + dth))
-
-
-def wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 class MotionManager:
@@ -79,7 +69,7 @@ class MotionManager:
             self._cancel_active("preempted by a new move_to goal")
             self._teleop_deadline = None
             start = self.backend.get_robot_position()
-            end = compose(start, x, y, theta)
+            end = compose(start, Pose2D(x, y, theta))
             goal = Goal(kind="move_to", target={"x": x, "y": y, "theta": theta, "frame": "robot",
                                                 "map_x": end.x, "map_y": end.y, "map_theta": end.theta},
                         path=[[start.x, start.y], [end.x, end.y]])

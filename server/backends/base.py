@@ -11,6 +11,7 @@ control loop call it from different threads.
 from __future__ import annotations
 
 import abc
+import math
 from dataclasses import dataclass, field
 
 
@@ -19,6 +20,23 @@ class Pose2D:
     x: float = 0.0
     y: float = 0.0
     theta: float = 0.0
+
+
+def wrap_angle(angle: float) -> float:
+    """The angle in [-pi, pi)."""
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def compose(a: Pose2D, b: Pose2D) -> Pose2D:
+    """a ∘ b: pose b, expressed in a's frame, in a's parent frame."""
+    c, s = math.cos(a.theta), math.sin(a.theta)
+    return Pose2D(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrap_angle(a.theta + b.theta))
+
+
+def inverse(a: Pose2D) -> Pose2D:
+    """a⁻¹, so that compose(a, inverse(a)) is the identity."""
+    c, s = math.cos(a.theta), math.sin(a.theta)
+    return Pose2D(-c * a.x - s * a.y, s * a.x - c * a.y, wrap_angle(-a.theta))
 
 
 @dataclass(frozen=True)

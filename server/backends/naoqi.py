@@ -20,10 +20,10 @@ import time as _time
 from typing import Any, Callable
 
 from server.backends.base import (BackendHealth, BackendUnavailable, LaserScan, MoveConfig,
-                                  Pose2D, RobotBackend, Velocity2D)
+                                  Pose2D, RobotBackend, Velocity2D, compose, inverse)
 from server.backends.naoqi_laser import LASER_KEYS, laser_values_to_scan
-from server.backends.naoqi_util import (Waitable, clip, clip_joint, close_quietly, compose, explain,
-                                        finite, inverse)
+from server.backends.naoqi_util import (Waitable, clip, clip_joint, close_quietly, explain,
+                                        finite)
 
 log = logging.getLogger(__name__)
 

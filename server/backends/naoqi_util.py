@@ -20,18 +20,6 @@ def finite(value: Any, what: str) -> float:
     return f
 
 
-def compose(a: Pose2D, b: Pose2D) -> Pose2D:
-    c, s = math.cos(a.theta), math.sin(a.theta)
-    return Pose2D(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, wrap(a.theta + b.theta))
-
-
-def inverse(a: Pose2D) -> Pose2D:
-    c, s = math.cos(a.theta), math.sin(a.theta)
-    return Pose2D(-c * a.x - s * a.y, s * a.x - c * a.y, wrap(-a.theta))
-
-
-def wrap(a: float) -> float:
-    return math.atan2(math.sin(a), math.cos(a))
 
 
 class Waitable:

@@ -13,13 +13,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from server.backends.base import Pose2D
+from server.backends.base import Pose2D, wrap_angle as wrap
 from server.navigation.config import ControllerConfig
 from server.navigation.costmap import INSCRIBED, Costmap
-
-
-def wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def resample(points: list[tuple[float, float]] | np.ndarray, spacing: float) -> np.ndarray:

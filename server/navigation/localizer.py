@@ -12,30 +12,16 @@ import math
 import threading
 
 import numpy as np
-from server.backends.base import LaserScan, Pose2D
+from server.backends.base import LaserScan, Pose2D, compose, inverse
 from server.navigation.config import LocalizerConfig
 from server.navigation.likelihood import LikelihoodField
 from server.navigation.map_io import OccupancyGrid
 
 
-def compose(a: Pose2D, b: Pose2D) -> Pose2D:
-    """a ∘ b (b expressed in a's frame)."""
-    c, s = math.cos(a.theta), math.sin(a.theta)
-    return Pose2D(a.x + c * b.x - s * b.y, a.y + s * b.x + c * b.y, _wrap(a.theta + b.theta))
-
-
-def inverse(a: Pose2D) -> Pose2D:
-    c, s = math.cos(a.theta), math.sin(a.theta)
-    return Pose2D(-c * a.x - s * a.y, s * a.x - c * a.y, _wrap(-a.theta))
-
 
 def _spread(idx: np.ndarray, n: int) -> np.ndarray:
     """At most n of the indices, evenly spread."""
     return idx[np.linspace(0, idx.size - 1, n).astype(int)] if idx.size > n else idx
-
-
-def _wrap(angle: float) -> float:
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
 
 
 class Localizer:
