@@ -127,7 +127,10 @@ def test_head_leds_and_speech_reach_the_robot(robot, backend):
     backend.fade_rgb("ShoulderLeds", (1.0, 0.0, 0.0))  # Pepper's shoulders are NAOqi's ChestLeds
     wait_until(lambda: insp.ledColor("FaceLeds") == pytest.approx([0.0, 1.0, 0.2], abs=0.01), what="eyes")
     assert insp.ledColor("ShoulderLeds") == pytest.approx([1.0, 0.0, 0.0], abs=0.01)
-    assert calls_named(insp, "ALLeds.fadeRGB")[-1][2][0] == "ChestLeds"
+    # the two fadeRGB calls are asynchronous, so the robot may log them in either order
+    groups = {tuple(c[2][:4]) for c in calls_named(insp, "ALLeds.fadeRGB")[-2:]}
+    assert ("ChestLeds", 1.0, 0.0, 0.0) in groups
+    assert not any(c[2][0] == "ShoulderLeds" for c in calls_named(insp, "ALLeds.fadeRGB"))
     assert backend.get_rgb("FaceLeds") == pytest.approx((0.0, 1.0, 0.2))
     duration = backend.say("Welcome to the lab, follow me please", pitch_shift=1.2)
     assert duration > 0
