@@ -93,8 +93,7 @@ def main(argv: list[str] | None = None) -> int:
     server = create_server(app, host=cfg.host, port=cfg.port, threads=threads, ident="polinav")
 
     def _terminate(signum, _frame):
-        server.close()
-        raise SystemExit(0)
+        raise SystemExit(0)  # leaves server.run(); the finally block closes things in order
 
     signal.signal(signal.SIGTERM, _terminate)
     print(f"polinav server on http://{cfg.host}:{cfg.port}/api/v1 (backend {cfg.backend}, "
@@ -104,6 +103,10 @@ def main(argv: list[str] | None = None) -> int:
     except (KeyboardInterrupt, SystemExit):
         pass
     finally:
+        # workers first: closing the server while one is still answering makes waitress write
+        # to a closed trigger (EBADF traceback); then the sockets, then the robot.
+        server.task_dispatcher.shutdown(timeout=2)
+        server.close()
         shutdown_app(app)
     return 0
 
