@@ -129,10 +129,19 @@ class DepthCamera:
         cam_yaw = math.atan2(fwd[1], fwd[0]) - base_theta
         cam_yaw = math.atan2(math.sin(cam_yaw), math.cos(cam_yaw))
         amin = cam_yaw - self.hfov / 2
-        ranges = np.full(self.w, np.inf)
-        ok = finite & (rng <= self.range_max)
+        # a column that saw nothing looks along its camera ray (far away, so seen from the base
+        # centre at the same angle); a bin no column falls into was not observed at all: NaN,
+        # as between the lasers' sectors, not inf ("nothing within range"). The camera sits ahead
+        # of the base centre, so the outermost bins (seen from the centre) get no column.
+        ray = rot[:2, :] @ np.stack([np.ones(self.w), -x_img, -y_img[col, 0]])
+        ray_ang = np.arctan2(ray[1], ray[0]) - base_theta
+        ang = np.where(finite, ang, ray_ang)
         rel = np.arctan2(np.sin(ang - amin), np.cos(ang - amin))
-        idx = np.clip(np.round(rel / self.increment).astype(int), 0, self.w - 1)
+        idx = np.round(rel / self.increment).astype(int)
+        inside = (idx >= 0) & (idx < self.w)
+        ranges = np.full(self.w, np.nan)
+        ranges[idx[inside]] = np.inf
+        ok = inside & finite & (rng <= self.range_max)
         np.minimum.at(ranges, idx[ok], rng[ok])
         return Scan(amin, amin + self.increment * (self.w - 1), self.increment, self.range_min,
                     self.range_max, ranges.tolist(), stamp, "depth")

@@ -33,12 +33,18 @@ class LikelihoodField:
         self.origin = grid.origin
         self.shape = walls.shape
         n = walls.size
-        # distance from a (sub)cell centre to the nearest wall face, half a (sub)cell before its centre
-        dist = ndimage.distance_transform_edt(~walls).astype(np.float32) * np.float32(self.res) - np.float32(0.5 * self.res)
-        np.clip(dist, 0.0, max_dist, out=dist)
+        # distance from a (sub)cell centre to the nearest wall face, half a (sub)cell before its
+        # centre -- on both sides of the face: a beam end *inside* a wall is as wrong as one short
+        # of it (with 0 inside, a pose shifted toward the only wall in view scored like the truth,
+        # and the estimate slid up to a few cm toward it)
+        half = np.float32(0.5 * self.res)
+        outside = ndimage.distance_transform_edt(~walls).astype(np.float32) * np.float32(self.res) - half
+        inside = ndimage.distance_transform_edt(walls).astype(np.float32) * np.float32(self.res) - half
+        dist = np.clip(np.where(walls, inside, outside), 0.0, max_dist)
+        free_dist = np.clip(outside, 0.0, max_dist)   # a beam passing inside a wall: always a contradiction
         # one table [free_weight * free | hit | zeros]: every lookup of a scan is one gather
         self.table = np.zeros(3 * n, dtype=np.float32)
-        g = np.exp(-0.5 * (dist / np.float32(max(sigma_free, 1e-3))) ** 2)
+        g = np.exp(-0.5 * (free_dist / np.float32(max(sigma_free, 1e-3))) ** 2)
         self.table[:n] = np.float32(free_weight) * np.log1p(np.float32(-0.95) * g).ravel()
         g = np.exp(-0.5 * (dist / np.float32(sigma_hit)) ** 2)
         self.table[n:2 * n] = np.log(np.float32(z_hit) * g + np.float32(z_rand / max(range_max, 1e-3))).ravel()

@@ -157,7 +157,7 @@ class Navigator:
         at 15x steps ~20 times while this thread waits for the GIL), and an odometry reading
         paired with an earlier time makes the localizer lag the robot by that much motion
         (7 cm at 0.35 m/s); so the read is bracketed by two clock reads, the tightest of a few
-        tries wins, and its midpoint is the stamp."""
+        tries wins, and its midpoint is the stamp (exact when both clock reads agree)."""
         best: tuple[float, float, Pose2D] | None = None
         for _ in range(3):
             t0 = self.backend.time()
@@ -209,6 +209,9 @@ class Navigator:
         """The paper's virtual laser as a second localizer input: the head camera looks 3.5 m
         ahead with 160 columns, where the base lasers' front sector has 15 beams out to 3 m,
         so door edges and corridor ends ahead pin the position along a corridor sooner."""
+        before = self._read_odometry()   # bracket the render tightly (it may run now)
+        if before[0] > self._odom_history[-1][0]:
+            self._odom_history.append(before)
         depth = self.backend.get_depth_scan()
         if depth is None or depth.stamp == self._last_depth_stamp:
             return
@@ -216,10 +219,19 @@ class Navigator:
         self.localizer.update(self._odom_at(depth.stamp, odom), depth, now, min_d=self.config.localizer.depth_min_d)
 
     def _odom_at(self, stamp: float, latest: Pose2D) -> Pose2D:
-        """Odometry interpolated at robot time `stamp` from the recent cycles."""
+        """Odometry at robot time `stamp`, interpolated between the recent readings that bracket
+        it. A scan newer than the last reading (taken while this thread waited for the CPU, or
+        the depth camera rendered just now) gets a fresh reading first: pairing it with the older
+        one put every wall off by the motion in between (up to 14-22 cm under load)."""
         hist = self._odom_history
-        if not hist or stamp >= hist[-1][0]:
+        if not hist:
             return latest
+        if stamp > hist[-1][0]:
+            t, odom = self._read_odometry()
+            if t > hist[-1][0]:
+                hist.append((t, odom))
+            if stamp >= hist[-1][0]:
+                return hist[-1][1]
         for (t0, p0), (t1, p1) in zip(reversed(list(hist)[:-1]), reversed(list(hist)[1:])):
             if t0 <= stamp:
                 f = (stamp - t0) / (t1 - t0) if t1 > t0 else 1.0
