@@ -172,6 +172,24 @@ def test_obstacle_layer_marks_inflates_clears_and_decays():
     assert cm.num_marks == 0
 
 
+def test_obstacle_layer_nan_beams_neither_mark_nor_clear():
+    """NaN = not observed (the gaps between Pepper's lasers): a mark behind a NaN beam stays,
+    the same beam as inf ("nothing within range") clears it."""
+    g = room()
+    cm = Costmap(g, CostmapConfig())
+    pose = Pose2D(*g.cell_to_world(30, 20), 0.0)
+    hit = (pose.x + 1.0, pose.y)
+    assert cm.update_scan(pose, scan_from([(1.0, 0.0)]), now=0.0)
+    assert cm.cost_at(*hit) == LETHAL
+    blind = scan_from([])
+    blind = LaserScan(blind.angle_min, blind.angle_max, blind.angle_increment, blind.range_min, blind.range_max,
+                      [math.nan] * len(blind.ranges))
+    assert not cm.update_scan(pose, blind, now=1.0)          # nothing seen: nothing changes
+    assert cm.cost_at(*hit) == LETHAL and cm.num_marks >= 1
+    assert cm.update_scan(pose, scan_from([]), now=2.0)      # inf along that beam: cleared
+    assert cm.cost_at(*hit) == cm.static_cost[g.world_to_cell(*hit)]
+
+
 def test_map_round_trip_shared_maps(shared_data, tmp_path):
     for name in ("nav2/depot", "turtlebot3/world"):
         g = load_map(shared_data / "maps" / f"{name}.yaml")

@@ -121,7 +121,9 @@ class Costmap:
             return False
         angles = scan.angle_min + scan.angle_increment * np.arange(ranges.size) + pose.theta
         finite = np.isfinite(ranges) & (ranges >= scan.range_min)
-        no_return = ~np.isfinite(ranges) | (ranges >= scan.range_max)
+        # NaN = not observed (the gaps between Pepper's lasers): neither marks nor clears;
+        # only inf (or >= range_max) says "nothing there" and clears out to raytrace_range
+        no_return = ~np.isnan(ranges) & (np.isinf(ranges) | (ranges >= scan.range_max))
         hit = finite & ~no_return & (ranges <= ol.max_obstacle_range) & (ranges > self.config.robot_radius)
         clear_len = np.where(no_return, min(ol.raytrace_range, scan.range_max),
                              np.minimum(np.where(finite, ranges, 0.0), ol.raytrace_range) - res)
