@@ -31,6 +31,10 @@ planner:
   coastal_margin: 0.1         # a shortcut may not go more than this farther from the walls than its route
 controller:
   frequency_hz: 15.0
+  lockstep: true              # on a sim, the sim waits for the control loop (backend.pace: held at the next
+                              #   cycle's time + slack until the loop comes back, lease robot_sim/pepper.yaml), so
+                              #   a loaded machine slows the sim instead of starving the loop; no effect on a real robot
+  lockstep_slack_periods: 1.0 # ...the sim may run this many control periods past the next cycle's time
   lookahead_min: 0.3
   lookahead_max: 0.8
   lookahead_time: 1.5         # lookahead = clamp(speed * time)

@@ -51,3 +51,5 @@ voice:                       # robot_sim/voice.py: utterances rendered by espeak
   timeout_s: 10.0            # wall seconds per rendering
   max_clips: 64              # cache bound (oldest dropped first) ...
   max_bytes: 16777216        # ... and its size bound
+lockstep:                    # PepperSim.pace(): a controller holds the sim thread at a sim time until it calls again
+  lease_s: 1.0               # wall s: a hold not renewed within this lapses (a dead or stuck client never freezes the sim)

@@ -5,6 +5,11 @@ Every duration here is simulated time. pybullet holds the GIL on each call, so t
 between batches of steps instead of free-running (the web server must stay responsive); if the
 machine cannot keep up the simulated clock simply runs slower than asked. One re-entrant lock
 guards the pybullet client and the robot state.
+
+Lockstep (`pace`): a controller may hold the loop at a sim time until it calls again (Gazebo's
+lockstep, CARLA's synchronous mode), so on a loaded machine the sim slows down instead of
+running on with a stale command while the controller waits for the CPU. A hold is a lease of
+`lockstep.lease_s` wall seconds: a dead or stuck client can never freeze the sim.
 """
 from __future__ import annotations
 
@@ -68,6 +73,13 @@ class PepperSim:
         self._error: str | None = None
         self._fault: str | None = None
         self._speech: list[SpeechEvent] = []
+        self._holds: dict[object, tuple[float, float]] = {}   # key -> (until sim s, lease end wall s)
+        self._hold_lock = threading.Lock()
+        self._hold_event = threading.Event()   # set by pace() and shutdown(): the held loop re-checks
+        self._held_wall = 0.0
+        self._held_since: float | None = None   # wall time the current held wait began
+        self._lease_expiries = 0
+        self._run_start: tuple[float, float] | None = None   # (wall, sim) when the thread started
         self.client = pb.connect(pb.DIRECT)
         try:
             t0 = _time.perf_counter()
@@ -81,6 +93,7 @@ class PepperSim:
                                     odom_noise, seed)
             self.lasers = Lasers(self.client, self.cfg["lasers"])
             self.depth = DepthCamera(self.client, self.cfg["depth_camera"])
+            self.hold_lease_s = float(self.cfg["lockstep"]["lease_s"])
             self._laser_every = max(1, int(round(1.0 / (float(self.cfg["lasers"]["rate_hz"]) * self.dt))))
             self._scan = self.lasers.scan(sx, sy, sth, 0.0)
         except Exception:
@@ -100,6 +113,7 @@ class PepperSim:
 
     def shutdown(self) -> None:
         self._stop.set()
+        self._hold_event.set()
         th = self._thread
         if th is not None and th is not threading.current_thread():
             th.join(timeout=5.0)
@@ -116,7 +130,8 @@ class PepperSim:
         """{"status": ok|error|stopped, "reason", "details"}; error after a sim thread failure."""
         details = {"sim_time": self._t, "steps": self._steps, "time_scale": self.time_scale,
                    "collision_stops": self.base.protection_stops, "penetrations": self.base.penetrations,
-                   "walls": int(len(self.world.rects)), "wall_bodies": len(self.world.wall_bodies)}
+                   "walls": int(len(self.world.rects)), "wall_bodies": len(self.world.wall_bodies),
+                   **self.lockstep_stats()}
         if self._error:
             return {"status": "error", "reason": self._error, "details": details}
         if self._thread is not None and not self._thread.is_alive():
@@ -127,18 +142,77 @@ class PepperSim:
         """Test hook: the sim thread raises SimFault(message) at its next step."""
         self._fault = str(message)
 
+    # -- lockstep -------------------------------------------------------------------------------
+    def pace(self, until: float | None, key: object = None) -> None:
+        """Hold the stepping thread at sim time `until` until this caller (key: default the
+        calling thread) calls again, for at most `hold_lease_s` wall seconds; None releases.
+        The thread never steps past the earliest live hold; step() by hand ignores holds."""
+        key = threading.get_ident() if key is None else key
+        with self._hold_lock:
+            if until is None:
+                self._holds.pop(key, None)
+            else:
+                if not (isinstance(until, (int, float)) and math.isfinite(until)):
+                    raise ValueError(f"until must be a finite sim time or None, got {until!r}")
+                self._holds[key] = (float(until), _time.monotonic() + self.hold_lease_s)
+        self._hold_event.set()
+
+    def _extend_own_hold(self, target: float) -> None:
+        """A thread sleeping to `target` must not be held short of it by its own hold (the
+        sim may advance between the holder's clock read and its sleep): no self-deadlock."""
+        key = threading.get_ident()
+        with self._hold_lock:
+            hold = self._holds.get(key)
+            if hold is not None and hold[0] < target:
+                self._holds[key] = (target, hold[1])
+                self._hold_event.set()
+
+    def _hold_limit(self, now: float) -> tuple[float, float]:
+        """(earliest live hold or inf, wall time its lease ends); expired holds are dropped."""
+        with self._hold_lock:
+            for key in [k for k, (_, end) in self._holds.items() if end <= now]:
+                del self._holds[key]
+                self._lease_expiries += 1
+            if not self._holds:
+                return math.inf, math.inf
+            return min(u for u, _ in self._holds.values()), min(e for _, e in self._holds.values())
+
+    def lockstep_stats(self) -> dict:
+        """Real-time factor achieved since start() and wall time spent held by pace()."""
+        start = self._run_start
+        wall = _time.monotonic() - start[0] if start else 0.0
+        with self._hold_lock:
+            holds = len(self._holds)
+        since = self._held_since
+        held = self._held_wall + (_time.monotonic() - since if since is not None else 0.0)
+        return {"real_time_factor": round((self._t - start[1]) / wall, 2) if start and wall > 0 else None,
+                "held_wall_s": round(held, 3),
+                "held_fraction": round(held / wall, 3) if wall > 0 else 0.0,
+                "holds": holds, "hold_lease_expiries": self._lease_expiries}
+
     # -- the loop -----------------------------------------------------------------------------
     def _run(self) -> None:
         wall0, sim0 = _time.monotonic(), self._t
+        self._run_start = (wall0, sim0)
         try:
             while not self._stop.is_set():
-                due = sim0 + (_time.monotonic() - wall0) * self.time_scale
+                self._hold_event.clear()   # a pace() from here on wakes a held wait below
+                now = _time.monotonic()
+                due = sim0 + (now - wall0) * self.time_scale
+                limit, lease_end = self._hold_limit(now)
                 n = 0
-                while self._t + self.dt * 0.5 <= due and n < 50 and not self._stop.is_set():
+                while (self._t + self.dt * 0.5 <= due and self._t + self.dt <= limit + 1e-9 and n < 50
+                       and not self._stop.is_set()):
                     self.step()
                     n += 1
-                if due - self._t > 20 * self.dt:   # behind: let sim time run slower than asked
+                if due - self._t > 20 * self.dt:   # behind (or held): let sim time run slower than asked
                     wall0, sim0 = _time.monotonic(), self._t
+                if self._t + self.dt > limit + 1e-9 and self._t + self.dt * 0.5 <= due:
+                    t0 = self._held_since = _time.monotonic()   # held: wait for the holder, at most to its lease end
+                    self._hold_event.wait(min(max(lease_end - t0, 0.0005), 0.25))
+                    self._held_wall += _time.monotonic() - t0
+                    self._held_since = None
+                    continue
                 next_wall = wall0 + (self._t + self.dt - sim0) / self.time_scale
                 self._stop.wait(max(0.0005, next_wall - _time.monotonic()))
         except Exception as exc:  # the robot must stop and the failure be visible, never hang
@@ -178,6 +252,7 @@ class PepperSim:
             return
         with self._cv:
             target = self._t + seconds
+            self._extend_own_hold(target)
             while self._t < target - 1e-9:
                 if not self.is_running() or self._error:
                     remaining = (target - self._t) / self.time_scale

@@ -126,6 +126,14 @@ class RobotBackend(abc.ABC):
     def sleep(self, seconds: float) -> None:
         """Sleep for `seconds` of robot time (seconds / time_scale of wall time on the sim)."""
 
+    def pace(self, until: float | None) -> None:
+        """Lockstep: a simulated robot does not run past robot time `until` before this caller
+        (thread) calls again, for at most a short wall-clock lease; None releases. A sim running
+        many times faster than the wall clock on a loaded machine would otherwise go on executing
+        a stale velocity command while the control loop waits for the CPU; a real robot's clock
+        cannot wait, so the default (a real robot) ignores it."""
+        return None
+
     # --- ALMotion ---------------------------------------------------------------------
     @abc.abstractmethod
     def move_toward(self, vx: float, vy: float, wz: float) -> None:

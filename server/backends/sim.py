@@ -92,6 +92,9 @@ class SimBackend(RobotBackend):
     def sleep(self, seconds: float) -> None:
         self.sim.sleep(seconds)
 
+    def pace(self, until: float | None) -> None:
+        self.sim.pace(until)   # held per calling thread, lease robot_sim/pepper.yaml lockstep.lease_s
+
     def _call(self, fn, *args):
         try:
             return fn(*args)

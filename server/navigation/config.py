@@ -53,6 +53,8 @@ class PlannerConfig:
 @dataclass
 class ControllerConfig:
     frequency_hz: float = 15.0
+    lockstep: bool = True                  # on a sim, hold it at the next cycle (+ slack) until the loop comes back
+    lockstep_slack_periods: float = 1.0    # ...this many periods past the next cycle's time
     lookahead_min: float = 0.3
     lookahead_max: float = 0.8
     lookahead_time: float = 1.5
@@ -148,6 +150,8 @@ class NavConfig:
             raise ValueError("localizer.mode must be 'amcl' or 'odometry'")
         if not 0 < self.costmap.robot_radius < self.costmap.inflation_radius:
             raise ValueError("costmap: need 0 < robot_radius < inflation_radius")
+        if self.controller.lockstep_slack_periods < 0:
+            raise ValueError("controller.lockstep_slack_periods must be >= 0")
         if self.controller.frequency_hz <= 0 or self.localizer.num_particles < 10:
             raise ValueError("controller.frequency_hz must be > 0 and localizer.num_particles >= 10")
 

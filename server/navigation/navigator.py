@@ -138,19 +138,32 @@ class Navigator:
     def _run(self) -> None:
         period = 1.0 / self.config.controller.frequency_hz
         next_t = self.backend.time()
-        while not self._stop.is_set():
+        try:
+            while not self._stop.is_set():
+                try:
+                    now, odom = self._read_odometry()
+                    self._sense(now, odom)
+                    with self._lock:
+                        if self._goal is not None and self._goal.is_active:
+                            self._control(self._goal, now, odom)
+                    self.cycles += 1
+                except Exception as exc:  # never let the thread die with the robot moving
+                    log.exception("navigation cycle failed")
+                    self._abort(f"navigation failed: {exc}")
+                    self._stop.wait(0.05)
+                next_t = self._pace(next_t + period, period)
+        finally:
+            self._hold(None)
+
+    def _hold(self, until: float | None) -> None:
+        """Lockstep (`controller.lockstep`): a sim may not run past `until` before this thread
+        calls again, so a starved loop slows the sim instead of letting the robot run on with a
+        stale command (at x15 on a loaded machine: 0.5-2 robot s stalls). A real robot ignores it."""
+        if self.config.controller.lockstep:
             try:
-                now, odom = self._read_odometry()
-                self._sense(now, odom)
-                with self._lock:
-                    if self._goal is not None and self._goal.is_active:
-                        self._control(self._goal, now, odom)
-                self.cycles += 1
-            except Exception as exc:  # never let the thread die with the robot moving
-                log.exception("navigation cycle failed")
-                self._abort(f"navigation failed: {exc}")
-                self._stop.wait(0.05)
-            next_t = self._pace(next_t + period, period)
+                self.backend.pace(until)
+            except Exception:   # a failed backend must not kill the loop (it lapses by its lease)
+                log.exception("backend.pace failed")
 
     def _read_odometry(self) -> tuple[float, Pose2D]:
         """Odometry and the robot time it belongs to. The robot moves between two calls (a sim
@@ -177,6 +190,8 @@ class Navigator:
         now = self.backend.time()
         if next_t < now - period:
             next_t = now
+        # hold past the wake-up time, so this thread's own sleep below is always satisfiable
+        self._hold(next_t + self.config.controller.lockstep_slack_periods * period)
         wait = next_t - now - self._lateness
         if wait > 0.2 * period:
             self.backend.sleep(wait)
