@@ -158,13 +158,15 @@ class PepperSim:
         self._hold_event.set()
 
     def _extend_own_hold(self, target: float) -> None:
-        """A thread sleeping to `target` must not be held short of it by its own hold (the
-        sim may advance between the holder's clock read and its sleep): no self-deadlock."""
+        """A thread sleeping to `target` must not be held short of it by its own hold (the sim
+        may advance between the holder's clock read and its sleep, and steps are dt apart: a
+        hold between two steps stops at the earlier one): no self-deadlock."""
         key = threading.get_ident()
+        need = math.ceil(round((target - 1e-9) / self.dt, 6)) * self.dt + 1e-9   # first step at or past target
         with self._hold_lock:
             hold = self._holds.get(key)
-            if hold is not None and hold[0] < target:
-                self._holds[key] = (target, hold[1])
+            if hold is not None and hold[0] < need:
+                self._holds[key] = (need, hold[1])
                 self._hold_event.set()
 
     def _hold_limit(self, now: float) -> tuple[float, float]:

@@ -101,6 +101,18 @@ def test_sleepers_are_not_deadlocked_by_a_hold():
         th.start(); th.join(WAIT_WALL)
         assert not th.is_alive() and done and done[0] >= t0 + 0.5 - 1e-9
         assert sim.health()["details"]["hold_lease_expiries"] == 0   # not saved by the lease
+
+        def between_steps() -> None:  # a hold between two steps stops the sim at the earlier one;
+            t = sim.time()            # a sleep to just past that step must still return
+            sim.pace(t + 2.5 * sim.dt)
+            assert wait_for(lambda: sim.time() >= t + 2 * sim.dt - 1e-9)
+            sim.sleep(0.3 * sim.dt)
+            done.append(sim.time())
+
+        th = threading.Thread(target=between_steps)
+        th.start(); th.join(WAIT_WALL)
+        assert not th.is_alive() and len(done) == 2
+        assert sim.health()["details"]["hold_lease_expiries"] == 0
         # another thread's sleep advances up to a live hold
         sim.pace(sim.time() + 0.4)
         t1 = sim.time()
