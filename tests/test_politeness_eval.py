@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from models.politeness import checkpoint, corpus, cv, pipeline, scenario, strategies
+from models.politeness import checkpoint, corpus, corpus_model, cv, dev, embeddings, pipeline, scenario, strategies
 from models.politeness import evaluate as pol_evaluate
 from models.politeness import train as pol_train
 from models.politeness.fit import FitConfig
@@ -32,7 +32,7 @@ def test_cross_validation_runs_and_beats_chance(small_corpus: list[corpus.Reques
     scen = scenario.own_examples()
     setup = cv.CVSetup(small_corpus, scen, k=3, pre=FitConfig(epochs=2), fine=FitConfig(epochs=1), max_scenario=100)
     res = cv.cross_validate(setup, [0])
-    assert set(res) == set(cv.LINEAR) | set(cv.NEURAL)
+    assert set(res) == set(cv.LINEAR) | set(cv.MINILM) | set(cv.NEURAL)
     for r in res.values():
         assert 0.0 <= r["accuracy"] <= 1.0 and -1.0 <= r["pearson"] <= 1.0 and r["folds"] == 1
     # strategies alone carry real signal on the corpus (Danescu et al. 2013): far above a coin
@@ -75,3 +75,45 @@ def test_strategies_fire_on_their_cues() -> None:
     assert f("take me there now")["urgency"] == 1
     assert f("Sorry to bother you")["apologizing"] == 1
     assert f("")["short"] == 1 and sum(f("").values()) == 1
+
+
+def test_corpus_model_is_tuned_on_training_items_only(small_corpus: list[corpus.Request]) -> None:
+    texts = [r.text for r in small_corpus]
+    lab = corpus.binary_labels(np.array([r.score for r in small_corpus]))
+    b = np.where(lab >= 0)[0]
+    tr, te = b[: len(b) * 2 // 3], b[len(b) * 2 // 3 :]
+    s, e = strategies.matrix(texts), embeddings.encode(texts)
+    d_tr, d_te, p = corpus_model.fit_predict_tuned([texts[i] for i in tr], lab[tr], s[tr], e[tr],
+                                                   [texts[i] for i in te], s[te], e[te])
+    assert p.C in corpus_model.GRID_C and p.emb_scale in corpus_model.GRID_EMB
+    assert d_tr.shape == (len(tr),) and d_te.shape == (len(te),)
+    # MiniLM + n-grams + strategies: well above chance even on ~250 training requests
+    assert np.mean((d_te > 0) == (lab[te] == 1)) > 0.65
+
+
+def test_dev_folds_are_stratified_and_reproducible() -> None:
+    labels = [1] * 10 + [0] * 15 + [-1] * 5
+    f = dev.fold_ids(labels)
+    assert np.array_equal(f, dev.fold_ids(labels))
+    for k in range(dev.DEV_FOLDS):
+        got = [y for y, g in zip(labels, f) if g == k]
+        assert got.count(1) == 2 and got.count(0) == 3 and got.count(-1) == 1
+
+
+def test_dev_split_is_disjoint_from_heldout_and_natural() -> None:
+    train_ex, _ = scenario.train_examples()
+    own, _ = dev.split(train_ex)
+    assert own and all(e.source == "own" for e in own)
+    held = {e.text.lower().strip() for e in scenario.heldout_examples()[0]}
+    natural, _ = scenario.natural_examples()
+    nat = {e.text.lower().strip() for e in natural}
+    dev_texts = {e.text.lower().strip() for e in own}
+    assert not dev_texts & held
+    # an independently written set shares only stock phrases ("stop", "retail") with ours
+    assert all(len(t.split()) <= 4 for t in dev_texts & nat)
+
+
+def test_shipped_manifest_says_where_thresholds_were_chosen() -> None:
+    m = checkpoint.load().manifest
+    assert "own hand-written" in m["thresholds"]["chosen_on"] and "not the held-out" in m["thresholds"]["chosen_on"]
+    assert m["data"]["scenario_sha256"] and "dev_3class_accuracy" in m["metrics"]

@@ -134,6 +134,18 @@ examples:
     - How far is it?
     - I think the clinic.
     - The travel one.
+    # short neutral interjections and leave-takings (they are not impolite imperatives)
+    - one moment
+    - just a sec
+    - give me a minute
+    - hang on a moment
+    - Wait up.
+    - hang on, I'm coming
+    - bye for now
+    - see you around
+    - Bye then!
+    - ok see you
+    - I'm off, bye.
   -1:
     - Show me the education department.
     - Take me to the shop.
@@ -169,3 +181,12 @@ examples:
     - Turn right.
     - Show me healthcare, and be quick about it.
     - Ugh, take me to retail already.
+    # bare motion commands are imperatives too
+    - keep moving forward
+    - go straight on
+    - continue straight
+    - Move ahead.
+    - walk forward
+    - back up
+    - keep walking
+    - Go straight ahead.

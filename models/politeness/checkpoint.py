@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from models.politeness import strategies
 from models.politeness.head import LinearHead
 from models.politeness.rnn import PolitenessRNN, RNNConfig, Vocab, predict
 
@@ -49,12 +50,24 @@ class Predictor:
     def head_dop(self, texts: list[str]) -> np.ndarray:
         return self.head.dop(texts).astype(np.float64) if self.head else self.rnn_dop(texts)
 
-    def dop(self, texts: list[str]) -> np.ndarray:
+    def raw_dop(self, texts: list[str]) -> np.ndarray:
         w = self.rnn_weight if self.head else 1.0
         d = w * self.rnn_dop(texts) if w > 0 else np.zeros(len(texts))
         if w < 1:
             d = d + (1 - w) * self.head_dop(texts)
         return np.clip(d, -1.0, 1.0)
+
+    def dop(self, texts: list[str]) -> np.ndarray:
+        """raw_dop with a monotonicity guard: an utterance with urgency markers ("now", "hurry",
+        "!") never scores above the same utterance without them. The sentence embedding alone
+        does not guarantee that ("can you go back now!" sits near enthusiastic, polite texts)."""
+        plain = [strategies.without_urgency(t) for t in texts]
+        ix = [i for i, p in enumerate(plain) if p is not None]
+        d = self.raw_dop(list(texts) + [plain[i] for i in ix])
+        out = d[: len(texts)].copy()
+        for j, i in enumerate(ix):
+            out[i] = min(out[i], d[len(texts) + j])
+        return out
 
 
 def _half(t: torch.Tensor) -> torch.Tensor:
@@ -69,7 +82,7 @@ def save(model: PolitenessRNN, vocab: Vocab, head: LinearHead | None, manifest: 
             "state": {k: _half(v) for k, v in model.state_dict().items()}}
     if head is not None:
         s = head.to_state()
-        blob["head"] = {"words": s["words"], "n_max": s["n_max"],
+        blob["head"] = {"words": s["words"], "n_max": s["n_max"], "emb_scale": s["emb_scale"],
                         **{k: _half(torch.tensor(s[k])) for k in ("idf", "coef", "intercept")}}
     torch.save(blob, directory / "model.pt")
     (directory / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
@@ -84,7 +97,7 @@ def load(directory: Path = CKPT_DIR) -> Predictor:
     head = None
     if "head" in blob:
         h = blob["head"]
-        head = LinearHead.from_state({"words": h["words"], "n_max": h["n_max"],
+        head = LinearHead.from_state({"words": h["words"], "n_max": h["n_max"], "emb_scale": h.get("emb_scale", 0.0),
                                       **{k: h[k].float().numpy() for k in ("idf", "coef", "intercept")}})
     manifest = json.loads((directory / "manifest.json").read_text())
     return Predictor(model, Vocab(list(blob["vocab"])), head, float(manifest.get("rnn_weight", 1.0)),

@@ -16,15 +16,17 @@ from scipy.sparse import csr_matrix, hstack
 from scipy.stats import pearsonr
 from sklearn.feature_extraction.text import TfidfVectorizer
 from sklearn.linear_model import LogisticRegression
+from threadpoolctl import threadpool_limits
 
-from models.politeness import pipeline, strategies
+from models.politeness import corpus_model, embeddings, pipeline, strategies
 from models.politeness.corpus import Request, binary_labels, folds
 from models.politeness.head import LinearHead
 from models.politeness.scenario import Labelled
 from models.politeness.text import tokenize
 
 LINEAR = ("bow_lr", "strategies_lr", "bow_strategies_lr")
-NEURAL = ("rnn", "rnn_strategies", "rnn_strategies_finetuned", "head", "blend", "blend_half")
+MINILM = ("minilm_lr",)
+NEURAL = ("rnn", "rnn_strategies", "rnn_strategies_finetuned", "ensemble", "head", "blend", "blend_half")
 
 
 @dataclass
@@ -38,6 +40,10 @@ class CVSetup:
     pre: pipeline.FitConfig = field(default_factory=lambda: pipeline.PRE)
     fine: pipeline.FitConfig = field(default_factory=lambda: pipeline.FINE)
     max_scenario: int | None = pipeline.MAX_SCENARIO
+    minilm: bool = True         # the corpus model (BoW + strategies + MiniLM, inner-CV tuned)
+    linear: bool = True         # the three linear baselines
+    head_emb_scale: float = 0.0  # the shipped head's MiniLM block scale (from the manifest)
+    emb: np.ndarray | None = None  # MiniLM vectors of reqs (filled by cross_validate)
 
 
 def _linear(kind: str, tr_texts: list[str], tr_y: np.ndarray, te_texts: list[str]) -> tuple[np.ndarray, np.ndarray]:
@@ -51,7 +57,8 @@ def _linear(kind: str, tr_texts: list[str], tr_y: np.ndarray, te_texts: list[str
         parts_tr.append(csr_matrix(strategies.matrix(tr_texts)))
         parts_te.append(csr_matrix(strategies.matrix(te_texts)))
     xtr, xte = hstack(parts_tr).tocsr(), hstack(parts_te).tocsr()
-    lr = LogisticRegression(C=1.0, max_iter=3000).fit(xtr, tr_y)
+    with threadpool_limits(1):
+        lr = LogisticRegression(C=1.0, max_iter=3000).fit(xtr, tr_y)
     return lr.decision_function(xtr), lr.decision_function(xte)
 
 
@@ -71,7 +78,12 @@ def run_fold(fold: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     trb = [i for i in tr if lab[i] >= 0]
     texts = [r.text for r in s.reqs]
     tr_texts, te_texts, trb_texts = [texts[i] for i in tr], [texts[i] for i in te], [texts[i] for i in trb]
-    out = {k: _linear(k, trb_texts, lab[trb], te_texts) for k in LINEAR}
+    out = {k: _linear(k, trb_texts, lab[trb], te_texts) for k in LINEAR} if s.linear else {}
+    if s.minilm or s.neural:
+        strat = strategies.matrix(texts)
+        d_tr, d_te, _ = corpus_model.fit_predict_tuned(trb_texts, lab[trb], strat[trb], s.emb[trb],
+                                                       te_texts, strat[te], s.emb[te], seed=s.seed + fold)
+        out["minilm_lr"] = (d_tr, d_te)
     if not s.neural:
         return out
     train_reqs = [s.reqs[i] for i in tr]
@@ -81,11 +93,23 @@ def run_fold(fold: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
                           max_scenario=s.max_scenario)
     out["rnn_strategies"] = _dops(wide.pretrained, wide.vocab, trb_texts, te_texts)
     out["rnn_strategies_finetuned"] = _dops(wide.model, wide.vocab, trb_texts, te_texts)
-    head = pipeline.fit_head(train_reqs, s.scen)
-    out["head"] = (head.dop(trb_texts), head.dop(te_texts))
+    out["ensemble"] = _average(out["rnn_strategies"], out["minilm_lr"])
+    head = pipeline.fit_head(train_reqs, s.scen, emb_scale=s.head_emb_scale)
+    out["head"] = (head.dop(trb_texts, s.emb[trb] if head.emb_scale else None),
+                   head.dop(te_texts, s.emb[te] if head.emb_scale else None))
     for name, a in (("blend", s.alpha), ("blend_half", 0.5)):
         out[name] = tuple(a * r + (1 - a) * h for r, h in zip(out["rnn_strategies_finetuned"], out["head"]))
     return out
+
+
+def _average(*models: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """Equal-weight average of z-scored decision values (mean/sd from the training items, so
+    nothing is tuned on the test fold): the stacked RNN + MiniLM ensemble."""
+    tr, te = np.zeros(len(models[0][0])), np.zeros(len(models[0][1]))
+    for d_tr, d_te in models:
+        mu, sd = float(np.mean(d_tr)), float(np.std(d_tr)) or 1.0
+        tr, te = tr + (d_tr - mu) / sd, te + (d_te - mu) / sd
+    return tr / len(models), te / len(models)
 
 
 def _dops(model, vocab, trb_texts: list[str], te_texts: list[str]) -> tuple[np.ndarray, np.ndarray]:
@@ -96,6 +120,9 @@ def cross_validate(setup: CVSetup, folds_to_run: list[int] | None = None, worker
                    progress=None) -> dict[str, dict[str, float]]:
     """{model: {"accuracy", "accuracy_std", "pearson"}} over the folds run."""
     global _SETUP
+    if setup.emb is None and (setup.minilm or setup.neural):
+        setup.emb = embeddings.encode([r.text for r in setup.reqs], progress=progress is not None,
+                                      desc="corpus MiniLM embeddings")
     _SETUP = setup
     ids = list(range(setup.k)) if folds_to_run is None else folds_to_run
     if workers > 1:

@@ -2,9 +2,11 @@
 
 1. The corpus's binary protocol (top vs bottom quartile), k-fold cross-validation: accuracy of
    the bag-of-words and strategies baselines, the paper's RNN, the RNN with strategies before and
-   after fine-tuning on the scenario (forgetting), the linear head and the shipped blend; Pearson r
-   of the DoP with the normalized score on the held-out folds.
-2. The shipped checkpoint on the held-out scenario split: 3-class accuracy and confusion matrix.
+   after fine-tuning on the scenario (forgetting), the corpus model (BoW + strategies + MiniLM,
+   inner-CV tuned), the RNN + corpus-model ensemble, the linear head and the shipped blend;
+   Pearson r of the DoP with the normalized score on the held-out folds. Same folds for every row.
+2. The shipped checkpoint on the held-out scenario split and on the blind natural dev set
+   (data/nlu/dev_natural.yaml): 3-class accuracy and confusion matrix. Neither chose anything.
 The linear baselines always run on every fold; the neural models on --rnn-folds of them (3 by
 default; each fold trains two RNNs and a head: ~3 minutes per fold on a free core)."""
 from __future__ import annotations
@@ -25,7 +27,9 @@ from models.politeness.fit import FitConfig
 ANCHORS = "Danescu et al. 2013 (leave-one-out): BoW SVM 79.8 %, strategies SVM 83.8 %, human agreement 86.7 %"
 NAMES = {"bow_lr": "bag-of-words LR", "strategies_lr": "strategies LR", "bow_strategies_lr": "BoW + strategies LR",
          "rnn": "BiGRU (paper's RNN, corpus only)", "rnn_strategies": "BiGRU + strategies, pre-trained",
-         "rnn_strategies_finetuned": "  ... after scenario fine-tuning", "head": "linear head (n-grams + strategies)",
+         "rnn_strategies_finetuned": "  ... after scenario fine-tuning",
+         "minilm_lr": "corpus model: BoW + strat. + MiniLM LR", "ensemble": "RNN+strat. & corpus model, averaged",
+         "head": "linear head (shipped, 3-class, scen.+corpus)",
          "blend": "shipped blend (manifest RNN weight)", "blend_half": "blend, RNN weight 0.5"}
 
 
@@ -39,6 +43,7 @@ def parse(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--no-neural", action="store_true", help="linear baselines only (seconds)")
     ap.add_argument("--workers", type=int, default=2, help="folds in parallel processes (1 thread each)")
     ap.add_argument("--subset", type=int, default=None, help="use N corpus requests (smoke runs)")
+    ap.add_argument("--no-minilm", action="store_true", help="skip the corpus model (BoW + strategies + MiniLM)")
     ap.add_argument("--quick", action="store_true", help="tiny epochs (checks the code runs, not the figures)")
     ap.add_argument("--json", type=Path, default=None, help="also write the figures here")
     ap.add_argument("--checkpoint", type=Path, default=checkpoint.CKPT_DIR)
@@ -47,15 +52,20 @@ def parse(argv: list[str]) -> argparse.Namespace:
 
 def corpus_figures(args: argparse.Namespace, reqs: list[corpus.Request]) -> dict:
     train_ex, _ = scenario.train_examples()
-    weight = checkpoint.load(args.checkpoint).rnn_weight if (args.checkpoint / "model.pt").is_file() else 0.5
-    setup = cv.CVSetup(reqs, train_ex, k=args.folds, neural=False, alpha=weight)
+    weight, scale = 0.5, pipeline.EMB_SCALE
+    if (args.checkpoint / "manifest.json").is_file():
+        m = json.loads((args.checkpoint / "manifest.json").read_text())
+        weight, scale = float(m.get("rnn_weight", weight)), float(m.get("head_emb_scale", scale))
+    setup = cv.CVSetup(reqs, train_ex, k=args.folds, neural=False, alpha=weight, head_emb_scale=scale,
+                       minilm=not args.no_minilm)
     if args.quick:
         setup.pre, setup.fine, setup.max_scenario = FitConfig(epochs=1), FitConfig(epochs=1), 200
     t0 = time.perf_counter()
-    out = {"linear": cv.cross_validate(setup)}
-    print(f"linear baselines, {args.folds}-fold: {time.perf_counter() - t0:.0f} s", flush=True)
+    out = {"linear": cv.cross_validate(setup, workers=args.workers,
+                                       progress=lambda it, total=args.folds: tqdm(it, total=total, desc="linear CV"))}
+    print(f"linear models, {args.folds}-fold: {time.perf_counter() - t0:.0f} s", flush=True)
     if not args.no_neural:
-        setup.neural = True
+        setup.neural, setup.linear = True, False
         n = min(args.rnn_folds or args.folds, args.folds)
         out["neural"] = cv.cross_validate(setup, list(range(n)), workers=args.workers,
                                           progress=lambda it, total=n: tqdm(it, total=total, desc="CV folds"))
@@ -65,37 +75,58 @@ def corpus_figures(args: argparse.Namespace, reqs: list[corpus.Request]) -> dict
 def print_corpus(fig: dict) -> None:
     print(f"\nStanford Politeness Corpus (Wikipedia), binary protocol; {ANCHORS}")
     print(f"{'model':40s} {'accuracy':>10s} {'± sd':>6s} {'Pearson r':>10s} {'folds':>6s}")
-    rows = {**fig["linear"], **{k: v for k, v in fig.get("neural", {}).items() if k not in cv.LINEAR}}
+    rows = {**fig["linear"], **{k: v for k, v in fig.get("neural", {}).items() if k not in fig["linear"]}}
     for key, r in rows.items():
         print(f"{NAMES.get(key, key):40s} {100 * r['accuracy']:9.1f}% {100 * r['accuracy_std']:5.1f} "
               f"{r['pearson']:10.3f} {r['folds']:6d}")
 
 
 def scenario_figures(directory: Path) -> dict | None:
-    held, note = scenario.heldout_examples()
-    if not held or not (directory / "model.pt").is_file():
-        print(f"\nheld-out scenario: not evaluated ({note}; checkpoint at {directory})")
+    if not (directory / "model.pt").is_file():
+        print(f"\nscenario: not evaluated (no checkpoint at {directory})")
         return None
     pred = checkpoint.load(directory)
-    texts, gold = [e.text for e in held], np.array([e.label for e in held])
-    with torch.no_grad():
-        parts = {"shipped blend (manifest thresholds)": (pred.dop(texts), pred.thresholds),
-                 "RNN alone": (pred.rnn_dop(texts), None), "linear head alone": (pred.head_dop(texts), None)}
+    dev = pred.manifest.get("metrics", {})
+    if "dev_3class_accuracy" in dev:
+        print(f"\ndev split ({pred.manifest['thresholds'].get('chosen_on')}): 3-class accuracy "
+              f"{100 * dev['dev_3class_accuracy']:.1f}% -- the blend weight, MiniLM scale and thresholds were chosen here")
     out = {}
-    print(f"\nheld-out scenario split: {len(held)} hand-written utterances (never trained on; "
-          "thresholds and blend weight were chosen on it)")
+    for split, (exs, note) in (("heldout", scenario.heldout_examples()), ("natural", scenario.natural_examples())):
+        if exs:
+            out[split] = _split_figures(pred, split, exs)
+        else:
+            print(f"\n{split}: not evaluated ({note})")
+    return out
+
+
+def _split_figures(pred: checkpoint.Predictor, split: str, exs: list[scenario.Labelled]) -> dict:
+    texts, gold = [e.text for e in exs], np.array([e.label for e in exs])
+    with torch.no_grad():
+        parts = {"shipped scorer (manifest thresholds)": (pred.dop(texts), pred.thresholds),
+                 "RNN alone (its best thresholds here)": (pred.rnn_dop(texts), None),
+                 "linear head alone (its best thresholds here)": (pred.head_dop(texts), None)}
+    what = ("held-out scenario split (hand-written, never trained on)" if split == "heldout" else
+            "natural dev set data/nlu/dev_natural.yaml (blind, independently written; never trained on)")
+    print(f"\n{what}: {len(exs)} utterances; nothing was chosen on it")
+    out = {}
     for name, (d, t) in parts.items():
         t = t or pipeline.choose_thresholds(d, gold)
         pred_cls = [t.classify(float(x)) for x in d]
         acc = float(np.mean(np.array(pred_cls) == gold))
         out[name] = {"accuracy": acc, "confusion": pipeline.confusion(pred_cls, gold.tolist()),
                      "thresholds": [t.low, t.high]}
-        print(f"  {name:38s} 3-class accuracy {100 * acc:5.1f}%  (thresholds {t.low:+.2f}/{t.high:+.2f})")
-    m = out["shipped blend (manifest thresholds)"]["confusion"]
-    print("  confusion of the shipped blend (rows gold, columns predicted; -1 impolite, 0 neutral, 1 polite):")
+        print(f"  {name:46s} 3-class accuracy {100 * acc:5.1f}%  (thresholds {t.low:+.2f}/{t.high:+.2f})")
+    shipped = parts["shipped scorer (manifest thresholds)"][0]
+    m = out["shipped scorer (manifest thresholds)"]["confusion"]
+    print("  confusion of the shipped scorer (rows gold, columns predicted; -1 impolite, 0 neutral, 1 polite):")
     print("           " + "".join(f"{c:>8d}" for c in (-1, 0, 1)))
     for g, row in zip((-1, 0, 1), m):
         print(f"  gold {g:+d}  " + "".join(f"{v:8d}" for v in row))
+    errors = [(e.text, e.label, pred.thresholds.classify(float(d)), float(d)) for e, d in zip(exs, shipped)
+              if pred.thresholds.classify(float(d)) != e.label]
+    out["errors"] = [{"text": t, "gold": g, "predicted": p, "dop": round(d, 3)} for t, g, p, d in errors]
+    for t, g, p, d in errors[:12]:
+        print(f"    gold {g:+d} predicted {p:+d} (DoP {d:+.2f}): {t}")
     return out
 
 

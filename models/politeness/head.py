@@ -1,10 +1,12 @@
-"""A linear 3-class head over tf-idf word n-grams + politeness strategies.
+"""A linear 3-class head over tf-idf word n-grams + politeness strategies (+ MiniLM embeddings).
 
 Why: on short scenario requests the exact wording ("could you", "now", "hurry up") decides the
 class, and a regularised linear model over n-grams learns that from few examples; the RNN
 brings the corpus's graded notion of politeness. The shipped DoP blends the two
 (see pipeline.Blend). Inference needs no pickle: the vocabulary, idf and weights are plain
-arrays saved in the checkpoint."""
+arrays saved in the checkpoint. With `emb_scale > 0` the all-MiniLM-L6-v2 sentence vector
+(models.encoder), times emb_scale, is a third feature block: it carries paraphrase-level meaning
+that n-grams miss (+4 points on the corpus, see docs/politeness.md)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -13,7 +15,9 @@ import numpy as np
 from scipy.sparse import csr_matrix, hstack
 from sklearn.feature_extraction.text import TfidfVectorizer
 from sklearn.linear_model import LogisticRegression
+from threadpoolctl import threadpool_limits
 
+from models import encoder
 from models.politeness import strategies
 from models.politeness.text import tokenize
 
@@ -34,18 +38,26 @@ class LinearHead:
     coef: np.ndarray       # (3, V + n_strategies)
     intercept: np.ndarray  # (3,)
     n_max: int = 2
+    emb_scale: float = 0.0  # weight of the MiniLM block (0: no embeddings)
 
     @classmethod
     def fit(cls, texts: list[str], labels: list[int], C: float = 10.0, n_max: int = 2,
-            weights: list[float] | None = None, seed: int = 13) -> "LinearHead":
+            weights: list[float] | None = None, seed: int = 13, emb_scale: float = 0.0,
+            emb: np.ndarray | None = None) -> "LinearHead":
+        """`emb`: precomputed embeddings of `texts` (the training cache); encoded here if None."""
         vec = TfidfVectorizer(tokenizer=tokenize, lowercase=False, ngram_range=(1, n_max), token_pattern=None)
-        x = hstack([vec.fit_transform(texts), csr_matrix(strategies.matrix(texts))]).tocsr()
-        lr = LogisticRegression(C=C, max_iter=3000, random_state=seed).fit(x, labels, sample_weight=weights)
+        blocks = [vec.fit_transform(texts), csr_matrix(strategies.matrix(texts))]
+        if emb_scale > 0:
+            blocks.append(csr_matrix((encoder.encode(texts) if emb is None else emb) * emb_scale))
+        x = hstack(blocks).tocsr()
+        with threadpool_limits(1):  # OpenMP in sklearn's loss: 2 busy cores oversubscribed -> 20x slower
+            lr = LogisticRegression(C=C, max_iter=3000, random_state=seed).fit(x, labels, sample_weight=weights)
         order = [list(lr.classes_).index(c) for c in CLASSES]
         return cls({k: int(v) for k, v in vec.vocabulary_.items()}, vec.idf_.astype(np.float32),
-                   lr.coef_[order].astype(np.float32), lr.intercept_[order].astype(np.float32), n_max)
+                   lr.coef_[order].astype(np.float32), lr.intercept_[order].astype(np.float32), n_max,
+                   float(emb_scale))
 
-    def features(self, texts: list[str]) -> csr_matrix:
+    def features(self, texts: list[str], emb: np.ndarray | None = None) -> csr_matrix:
         rows, cols, vals = [], [], []
         for r, text in enumerate(texts):
             counts: dict[int, int] = {}
@@ -60,26 +72,30 @@ class LinearHead:
                 cols.extend(js.tolist())
                 vals.extend((v / np.linalg.norm(v)).tolist())
         tf = csr_matrix((vals, (rows, cols)), shape=(len(texts), len(self.idf)), dtype=np.float32)
-        return hstack([tf, csr_matrix(strategies.matrix(texts))]).tocsr()
+        blocks = [tf, csr_matrix(strategies.matrix(texts))]
+        if self.emb_scale > 0:
+            blocks.append(csr_matrix((encoder.encode(texts) if emb is None else emb) * self.emb_scale))
+        return hstack(blocks).tocsr()
 
-    def proba(self, texts: list[str]) -> np.ndarray:
+    def proba(self, texts: list[str], emb: np.ndarray | None = None) -> np.ndarray:
         """(N, 3) class probabilities in CLASSES order."""
-        z = self.features(texts) @ self.coef.T + self.intercept
+        z = self.features(texts, emb) @ self.coef.T + self.intercept
         z = np.asarray(z) - np.max(z, axis=1, keepdims=True)
         e = np.exp(z)
         return e / e.sum(axis=1, keepdims=True)
 
-    def dop(self, texts: list[str]) -> np.ndarray:
+    def dop(self, texts: list[str], emb: np.ndarray | None = None) -> np.ndarray:
         """P(polite) - P(impolite): a DoP in [-1, 1]."""
-        p = self.proba(texts)
+        p = self.proba(texts, emb)
         return p[:, 2] - p[:, 0]
 
     def to_state(self) -> dict:
         words = sorted(self.vocab, key=self.vocab.get)
         return {"words": words, "idf": self.idf.tolist(), "coef": self.coef.tolist(),
-                "intercept": self.intercept.tolist(), "n_max": self.n_max}
+                "intercept": self.intercept.tolist(), "n_max": self.n_max, "emb_scale": self.emb_scale}
 
     @classmethod
     def from_state(cls, s: dict) -> "LinearHead":
         return cls({w: i for i, w in enumerate(s["words"])}, np.asarray(s["idf"], np.float32),
-                   np.asarray(s["coef"], np.float32), np.asarray(s["intercept"], np.float32), int(s["n_max"]))
+                   np.asarray(s["coef"], np.float32), np.asarray(s["intercept"], np.float32), int(s["n_max"]),
+                   float(s.get("emb_scale", 0.0)))

@@ -81,13 +81,22 @@ def head_data(corpus: list[Request], scen: list[Labelled]) -> tuple[list[str], l
 
 
 OWN_WEIGHT = 3.0  # hand-written examples count more than templated ones (they are few and varied)
+HEAD_C = 10.0
+EMB_SCALE = 1.0   # the head's MiniLM block when no dev choice was made
 
 
-def fit_head(corpus: list[Request], scen: list[Labelled], seed: int = 13) -> LinearHead:
+def fit_head(corpus: list[Request], scen: list[Labelled], seed: int = 13, emb_scale: float = 0.0,
+             progress: bool = False) -> LinearHead:
+    """The linear head on the scenario (+ typed-style variants) and the corpus in 3 classes; the
+    MiniLM vectors of the training texts come from the on-disk cache (models.politeness.embeddings)."""
     scen = list(scen) + surface_variants(scen, seed)
     texts, labels = head_data(corpus, scen)
     weights = [OWN_WEIGHT if e.source == "own" else 1.0 for e in scen] + [1.0] * (len(texts) - len(scen))
-    return LinearHead.fit(texts, labels, weights=weights, seed=seed)
+    emb = None
+    if emb_scale > 0:
+        from models.politeness import embeddings
+        emb = embeddings.encode(texts, progress=progress, desc="head MiniLM embeddings")
+    return LinearHead.fit(texts, labels, C=HEAD_C, weights=weights, seed=seed, emb_scale=emb_scale, emb=emb)
 
 
 def dops(model: PolitenessRNN, vocab: Vocab, texts: list[str]) -> np.ndarray:

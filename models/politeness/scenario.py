@@ -15,6 +15,7 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[2]
 OWN = ROOT / "data" / "politeness" / "scenario.yaml"
+NATURAL = ROOT / "data" / "nlu" / "dev_natural.yaml"  # blind, independently written: REPORT only
 
 
 @dataclass(frozen=True)
@@ -59,6 +60,27 @@ def train_examples() -> tuple[list[Labelled], str]:
 
 def heldout_examples() -> tuple[list[Labelled], str]:
     return nlu_examples("heldout")
+
+
+def natural_examples() -> tuple[list[Labelled], str]:
+    """The blind natural dev set (rows [text, act, slots, politeness]), never trained or tuned on:
+    a visitor-set proxy for the figures and for error analysis."""
+    try:
+        rows = (yaml.safe_load(NATURAL.read_text(encoding="utf-8")) or {}).get("examples") or []
+        out = [Labelled(str(r[0]), int(r[3]), "natural") for r in rows
+               if isinstance(r, list) and len(r) >= 4 and r[3] in (-1, 0, 1)]
+    except Exception as exc:  # noqa: BLE001 - another engineer's file, maybe mid-edit or absent
+        return [], f"natural dev set unavailable ({type(exc).__name__}: {exc})"
+    return out, f"natural dev set: {len(out)} labelled utterances"
+
+
+def nlu_hash() -> str | None:
+    """The NLU dataset's own hash (models.nlu.dataset.data_hash), None when unavailable."""
+    try:
+        from models.nlu import dataset
+        return str(dataset.data_hash())
+    except Exception:  # noqa: BLE001
+        return None
 
 
 def data_hash() -> str:

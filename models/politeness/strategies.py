@@ -57,6 +57,22 @@ def _has(tokens: list[str], key: str) -> bool:
     return any(" " + " ".join(p) + " " in joined for p in lex.phrases[key])
 
 
+@lru_cache(maxsize=1)
+def _urgency_re() -> re.Pattern[str]:
+    raw = yaml.safe_load(LEXICON.read_text(encoding="utf-8"))["urgency"]
+    alts = sorted((re.escape(str(e)).replace(r"\ ", r"\s+") for e in raw), key=len, reverse=True)
+    return re.compile(r"(?i)(?<![\w'])(?:" + "|".join(alts) + r")(?![\w'])|!+")
+
+
+def without_urgency(text: str) -> str | None:
+    """The text with its urgency markers (lexicon `urgency`) and "!" removed, or None when it has
+    none: the scorer's monotonicity guard (an urgency marker never makes a request politer)."""
+    out = _urgency_re().sub(" ", text)
+    if out == text:
+        return None
+    return re.sub(r"\s+", " ", out).strip(" ,.;")
+
+
 def _starts(sents: list[list[str]], words: set[str] | frozenset[str]) -> bool:
     return any(s and s[0] in words for s in sents)
 
