@@ -1,4 +1,6 @@
-"""Politeness: inference latency per utterance on CPU (p50/p95/p99), batch throughput, load time,
+"""Politeness: inference latency per utterance on CPU (p50/p95/p99; the shipped scorer includes the
+MiniLM encoder when its manifest uses it: fresh utterances, and repeated ones served by the
+encoder's LRU cache), batch throughput, load time,
 and training time (one pre-training and one fine-tuning epoch measured, the recipe extrapolated;
 the full run's time is in the manifest). Bounded: well under two minutes."""
 from __future__ import annotations
@@ -26,16 +28,30 @@ def main() -> int:
     from models.politeness import corpus, pipeline, scenario
     from models.politeness.fit import Encoded, FitConfig, train
     from models.politeness.rnn import RNNConfig, Vocab
+    from models import encoder
     t0 = time.perf_counter()
     pred = politeness.get_scorer()
     print(f"checkpoint load: {1000 * (time.perf_counter() - t0):.0f} ms")
+    t0 = time.perf_counter()
+    politeness.score("warm-up")
+    uses = bool(pred.head and pred.head.emb_scale > 0)
+    print(f"first score() (loads MiniLM if used: {uses}): {1000 * (time.perf_counter() - t0):.0f} ms")
     rng = random.Random(0)
-    lat, rnn_lat, head_lat = [], [], []
+    lat, fresh, rnn_lat, head_lat = [], [], [], []
     for _ in range(300):
         text = rng.choice(UTTERANCES)
         t = time.perf_counter()
         politeness.score(text)
         lat.append(time.perf_counter() - t)
+    for i in range(100):
+        text = f"{rng.choice(UTTERANCES)} number {i}"  # never seen: the encoder really runs
+        t = time.perf_counter()
+        politeness.score(text)
+        fresh.append(time.perf_counter() - t)
+    t = time.perf_counter()
+    for i in range(50):
+        encoder.encode([f"the encoder alone {i}"])
+    enc = (time.perf_counter() - t) / 50
     with torch.no_grad():
         for _ in range(100):
             text = [rng.choice(UTTERANCES)]
@@ -45,7 +61,9 @@ def main() -> int:
             t = time.perf_counter()
             pred.head_dop(text)
             head_lat.append(time.perf_counter() - t)
-    print(f"score(text), one utterance (300 calls): {_pct(lat)}")
+    print(f"score(text), one fresh utterance (100 calls): {_pct(fresh)}")
+    print(f"score(text), repeated utterances (300 calls, encoder cache): {_pct(lat)}")
+    print(f"  MiniLM encode, one fresh utterance: mean {1000 * enc:.1f} ms")
     print(f"  RNN part: {_pct(rnn_lat)};  linear head part: {_pct(head_lat)}")
     batch = [rng.choice(UTTERANCES) for _ in range(256)]
     t = time.perf_counter()
