@@ -4,7 +4,9 @@ departments, so no repositioning legs), the AMCL estimate compared with the grou
 few Hz of robot time throughout, each sample taken from one sim step (odometry, truth and the
 estimate for exactly that odometry). It holds because the main corridor has pilasters
 (data/maps/lab_layout.yaml `fixtures`): with bare parallel walls the scan is the same all along
-it and the estimate there is dead reckoning (2 of 6 tours within 10 cm)."""
+it and the estimate there is dead reckoning (2 of 6 tours within 10 cm). It holds on a loaded
+machine because the navigator paces the sim (`controller.lockstep`): without that, at load 6-8
+the control loop starved at x15 while the robot ran on with stale commands (13-16 cm)."""
 from __future__ import annotations
 
 import math
@@ -71,9 +73,6 @@ def test_circuit_covers_every_ordered_pair_once():
 
 
 @pytest.mark.timeout(300)
-@pytest.mark.xfail(strict=False, reason=(
-    "known limitation, issue 3 open: the 10 cm bound held on 6 of 7 full tours here; one clean-clone "
-    "run reached 11.3 cm at the tourism location (15.54, 10.6). The bound is kept; the run is reported."))
 def test_estimate_within_10_cm_on_every_route_with_odometry_noise():
     legs = noisy_tour()
     summary = {f"{a}->{b}": (round(max(leg["errors"], default=math.nan), 3), leg["worst_at"]) for leg in legs
