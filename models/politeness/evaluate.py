@@ -117,6 +117,13 @@ def _split_figures(pred: checkpoint.Predictor, split: str, exs: list[scenario.La
                      "thresholds": [t.low, t.high]}
         print(f"  {name:46s} 3-class accuracy {100 * acc:5.1f}%  (thresholds {t.low:+.2f}/{t.high:+.2f})")
     shipped = parts["shipped scorer (manifest thresholds)"][0]
+    seen = {e.text.lower().strip() for e in scenario.train_examples()[0]}
+    new = [i for i, e in enumerate(exs) if e.text.lower().strip() not in seen]
+    if len(new) < len(exs):
+        acc_new = float(np.mean([pred.thresholds.classify(float(shipped[i])) == gold[i] for i in new])) if new else 0.0
+        out["unseen"] = {"size": len(new), "accuracy": acc_new}
+        print(f"  ... on its {len(new)} texts that are not verbatim in the training data "
+              f"({len(exs) - len(new)} stock phrases are): {100 * acc_new:5.1f}%")
     m = out["shipped scorer (manifest thresholds)"]["confusion"]
     print("  confusion of the shipped scorer (rows gold, columns predicted; -1 impolite, 0 neutral, 1 polite):")
     print("           " + "".join(f"{c:>8d}" for c in (-1, 0, 1)))
