@@ -32,29 +32,43 @@ def main() -> int:
     t0 = time.perf_counter()
     nlu = NLU.load(CHECKPOINT_DIR)
     print(f"load (HRNN + Snips + calibration): {time.perf_counter() - t0:.2f} s")
-    texts = [e.text for e in load_examples("heldout")] * 2
+    # distinct held-out + dev texts: the sentence encoder caches repeated utterances, so each text
+    # is first encoded cold (what a visitor's turn costs), then the rest runs on the cached vector
+    texts = list(dict.fromkeys(e.text for e in load_examples("heldout") + load_examples("dev")))
+    wide = bool(nlu.rnn.model.cfg.sent_dim)
     for _ in range(10):  # warm-up
         nlu.understand(texts[0])
-    timings: dict[str, list[float]] = {"rnn": [], "snips": [], "fusion (understand)": []}
+    timings: dict[str, list[float]] = {"MiniLM encode (cold)": [], "rnn (vector cached)": [], "snips": [],
+                                       "fusion (understand)": []}
+    if not wide:
+        del timings["MiniLM encode (cold)"]
     for text in texts:
+        enc = 0.0
+        if wide:
+            from dialogue.nlu.rnn import encoder_text
+            from models.encoder import encode
+            t = time.perf_counter()
+            encode([encoder_text(nlu.rnn.tok, text)])
+            enc = time.perf_counter() - t
+            timings["MiniLM encode (cold)"].append(enc)
+        t = time.perf_counter()
+        nlu.understand(text)
+        timings["fusion (understand)"].append(time.perf_counter() - t + enc)  # end to end, cold
         t = time.perf_counter()
         nlu.rnn.parse(text)
-        timings["rnn"].append(time.perf_counter() - t)
+        timings["rnn (vector cached)"].append(time.perf_counter() - t)
         t = time.perf_counter()
         nlu.snips.parse(text)
         timings["snips"].append(time.perf_counter() - t)
-        t = time.perf_counter()
-        nlu.understand(text)
-        timings["fusion (understand)"].append(time.perf_counter() - t)
     for name, xs in timings.items():
-        print(f"{name:<20} {_stats(xs)}")
+        print(f"{name:<22} {_stats(xs)}")
     long_text = "could you please take me to the retail department " * 9
     xs = []
     for _ in range(30):
         t = time.perf_counter()
         nlu.understand(long_text[:450])
         xs.append(time.perf_counter() - t)
-    print(f"{'fusion, 450 chars':<20} {_stats(xs)}")
+    print(f"{'fusion, 450 chars':<22} {_stats(xs)}  (encoder cached after the first)")
 
     train = load_examples("train")
     subset = train[::4]

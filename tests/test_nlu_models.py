@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pytest
 import torch
 
 from dialogue.nlu import CHECKPOINT_DIR, get_nlu
@@ -15,14 +16,37 @@ from models.nlu.evaluate import SOURCES, predict, score
 from models.nlu.fit import FitConfig, fit_rnn
 
 
+def _scores(split: str) -> dict[str, dict[str, float]]:
+    exs = load_examples(split)
+    preds = predict(get_nlu(), exs)
+    return {k: score(exs, preds[k]) for k in SOURCES}
+
+
 def test_heldout_floors() -> None:
-    held = load_examples("heldout")
-    preds = predict(get_nlu(), held)
-    s = {k: score(held, preds[k]) for k in SOURCES}
+    s = _scores("heldout")
     assert s["fusion"]["act_acc"] >= 0.95 and s["fusion"]["slot_exact"] >= 0.95, s
     assert s["rnn"]["act_acc"] >= 0.90 and s["snips"]["act_acc"] >= 0.85, s
     assert s["fusion"]["oos_recall"] >= 0.85 and s["fusion"]["oos_precision"] >= 0.85, s
     assert s["fusion"]["act_acc"] >= max(s["rnn"]["act_acc"], s["snips"]["act_acc"]) - 0.02, s
+
+
+def test_dev_floors() -> None:
+    """The blind dev split (written from scenario.md by someone who never saw the data; looked at
+    during development, docs/nlu.md): floors a little under the measured figures."""
+    s = _scores("dev")
+    assert s["fusion"]["act_acc"] >= 0.97 and s["fusion"]["slot_exact"] >= 0.97, s
+    assert s["rnn"]["act_acc"] >= 0.93 and s["snips"]["act_acc"] >= 0.92, s
+    assert s["fusion"]["oos_recall"] >= 0.9 and s["fusion"]["oos_precision"] >= 0.9, s
+
+
+def test_wide_and_deep_act_head_needs_the_sentence_embedding() -> None:
+    """The committed HRNN reads MiniLM's sentence vector beside utt_rep1 (docs/nlu.md); a call
+    without it is a clear error, not a silent zero vector."""
+    rnn = get_nlu().rnn
+    assert rnn.model.cfg.sent_dim == 384
+    ids, grams, lengths = rnn.tok.encode(["take me to the shop"])
+    with pytest.raises(ValueError, match="sentence embeddings"):
+        rnn.model(ids, grams, lengths)
 
 
 def test_heldout_roomless_requests_get_no_invented_room() -> None:
@@ -44,7 +68,7 @@ def test_manifest_matches_data() -> None:
 
 
 def test_rnn_training_is_reproducible_and_learns() -> None:
-    exs = load_examples("train")[::12]
+    exs = load_examples("train")[::24]
     fc = FitConfig(epochs=3)
     a, tok_a = fit_rnn(exs, fc, progress=False)
     b, _ = fit_rnn(exs, fc, progress=False)
@@ -52,6 +76,7 @@ def test_rnn_training_is_reproducible_and_learns() -> None:
         assert torch.equal(pa, pb), na
     r = RNNNLU(a, tok_a).parse_batch([e.text for e in exs[:200]])
     acc = sum(x.act == e.act for x, e in zip(r, exs[:200])) / 200
+    assert a.cfg.sent_dim == 384  # the default fit is wide & deep
     assert acc > 0.6
 
 

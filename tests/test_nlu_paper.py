@@ -32,7 +32,18 @@ EVERYDAY = [
 ]
 
 
-@pytest.mark.parametrize("text,act,slots", TABLE_1 + EVERYDAY)
+WORDS = [  # everyday words for the departments, alone or in requests, with capitals and punctuation
+    ("Boutique?", "TakeToPlace", {"room": "retail"}),
+    ("the pharmacy", "TakeToPlace", {"room": "healthcare"}),
+    ("Where's first aid?", "TakeToPlace", {"room": "healthcare"}),
+    ("could you bring me to the lecture hall", "TakeToPlace", {"room": "education"}),
+    ("I'd like to see the travel desk, please.", "TakeToPlace", {"room": "tourism"}),
+    ("hey can u show me the checkout thing", "TakeToPlace", {"room": "retail"}),
+    ("we want to plan our vacation", "TakeToPlace", {"room": "tourism"}),
+]
+
+
+@pytest.mark.parametrize("text,act,slots", TABLE_1 + EVERYDAY + WORDS)
 def test_decodes_as_the_paper_says(text: str, act: str, slots: dict[str, str]) -> None:
     r = understand(text)
     assert (r["act"], r["slots"]) == (act, slots), r
@@ -42,9 +53,21 @@ def test_decodes_as_the_paper_says(text: str, act: str, slots: dict[str, str]) -
 
 @pytest.mark.parametrize("text", ["what is the weather like today", "tell me a joke",
                                   "where can i get a pizza", "take me to the airport",
-                                  "can you make me a coffee", "zorp blargh fnord"])
+                                  "can you make me a coffee", "zorp blargh fnord",
+                                  "Where are the toilets, please?", "can u charge my phone",
+                                  "how do I get out of this building", "What a lovely day!"])
 def test_unrelated_requests_are_out_of_scope(text: str) -> None:
     assert understand(text)["act"] == "OutOfScope"
+
+
+@pytest.mark.parametrize("text,room", [("retial", "retail"), ("helthcare", "healthcare"), ("turism", "tourism"),
+                                       ("educaton", "education")])
+def test_a_typod_department_alone_is_that_department(text: str, room: str) -> None:
+    """The RNN's character n-grams know the slip; Snips (exact synonyms) does not, so the pooled
+    confidence is about one half: the flow can still go there, and the figure says who agreed."""
+    r = understand(text)
+    assert (r["act"], r["slots"]) == ("TakeToPlace", {"room": room}), r
+    assert r["sources"]["rnn"]["act"] == "TakeToPlace" and r["confidence"] > 0.3
 
 
 def test_typos_and_text_speak_still_understood() -> None:

@@ -35,6 +35,9 @@ entities:
                  the medical section, the hospital area, the health area, medicine,
                  the medical department, the healthcare exhibit,
                  the medical one, the health one, the healthcare one, the medical bit, the health stuff]
+  # room_compose (models/nlu/dataset.py): every head word of a department alone ("boutique"),
+  # with "the" ("the pharmacy") and with every tail ("the checkout demo", "the teaching lab"):
+  # visitors name a department by what they expect to see there, plus a word for a place.
   direction:
     forward: [go ahead, go forward, move forward, go straight, move ahead, keep going,
               go straight ahead, move on, drive forward, step forward, go on ahead,
@@ -57,11 +60,37 @@ entities:
     right: [turn right, turn to the right, rotate right, turn to your right, spin right,
             rotate to the right, face right, make a right turn, turn a bit right,
             turn right a bit, do a right turn, swing right]
-  other_place: [the cafeteria, the toilet, the bathroom, the restroom, the parking lot,
+  other_place: [the canteen, the coffee machine, the cloakroom, the lifts, the stairs, the way out,
+                the reception, the ladies room, the mens room, the gents, the car park, the taxi rank,
+                the cafeteria, the toilet, the bathroom, the restroom, the parking lot,
                 the exit, the elevator, the kitchen, the airport, the train station, my car,
                 the cinema, the gym, the bank, the pharmacy down town, the beach, paris,
                 the moon, the supermarket downtown, the staff room, the server room,
                 the basement, the roof, my hotel, the bus stop, the post office]
+
+room_compose:
+  heads:
+    retail: [retail, shop, shopping, store, sales, market, supermarket, boutique, checkout,
+             smart checkout, self checkout, cashier, till, grocery, mall, commerce, e commerce,
+             shopfront, retail store, shop floor, buying, products, fashion, clothes shop,
+             sales floor, point of sale, shopping cart, retail robot, shop assistant]
+    education: [education, school, classroom, learning, teaching, training, lecture, lecture hall,
+                e learning, study, studying, tutoring, university, college, teacher, course,
+                lesson, class, lessons, kids learning, learning centre, learning center,
+                classroom of tomorrow, smart classroom, teaching assistant, tutor, pupils, students]
+    tourism: [tourism, travel, tourist, tourist info, tourist information, holiday, holidays,
+              vacation, vacations, trips, trip, trip planning, travel agency, travel desk, booking,
+              holiday booking, sightseeing, tour operator, excursions, destinations, travel agent,
+              travel planning, tourist office, visitor information, hotel booking, journeys,
+              getaway, city guide]
+    healthcare: [healthcare, health care, health, medical, medicine, clinic, hospital, doctor,
+                 doctors, nurse, nursing, pharmacy, first aid, health lab, wellness, care,
+                 patient care, elderly care, therapy, hospital ward, medic, medics, surgery,
+                 physio, nursing home, care home, pharmacist, medication, patients, ambulance]
+  tails: [department, section, area, lab, demo, stuff, thing, things, one, bit, zone, corner,
+          exhibit, room, part, booth, display, dept, stand, space, station, robot, robots,
+          project, showroom, place, exhibition, unit, side, wing, showcase, setup]
+  composed_share: 0.5        # share of slot draws from the composed words (rest: the list above)
 
 wrappers:
   1: ["could you please {vp}", "would you please {vp}", "could you {vp} please",
@@ -71,15 +100,22 @@ wrappers:
       "kindly {vp}", "if it is not too much trouble could you {vp}",
       "could you possibly {vp}", "would it be possible to {vp}", "excuse me would you {vp}",
       "i would really appreciate it if you could {vp}", "could you please {vp} thank you",
-      "if you dont mind could you {vp}", "may i ask you to {vp}", "please would you {vp}"]
-  0: ["can you {vp}", "can you {vp} please", "will you {vp}", "please {vp}", "{vp} please",
-      "i want you to {vp}", "i would like you to {vp}", "could you {vp}", "can u {vp}",
-      "are you able to {vp}", "do you think you can {vp}", "would you {vp}", "ok {vp}",
-      "hey can you {vp}", "so can you {vp}"]
+      "if you dont mind could you {vp}", "may i ask you to {vp}", "please would you {vp}",
+      "could you {vp}", "would you {vp}", "hi could you {vp}", 
+      "sorry could you {vp}", "hello would you kindly {vp}",
+      "can you {vp} please"]   # please inside a question (scenario.md)
+  0: ["can you {vp}", "will you {vp}", "please {vp}", "{vp} please",
+      "i want you to {vp}", "i would like you to {vp}", "can u {vp}",
+      "are you able to {vp}", "do you think you can {vp}", "ok {vp}",
+      "hey can you {vp}", "so can you {vp}", "um can you {vp}", "i need you to {vp}",
+      "is it possible to {vp}", "can we {vp}", "so like can u {vp}", "hi can you {vp}",
+      "any chance you can {vp}", "i wonder if you can {vp}", "can you maybe {vp}"]
   -1: ["{vp}", "{vp} now", "just {vp} already", "come on {vp}", "{vp} hurry up",
        "you need to {vp}", "you must {vp}", "you have to {vp}", "{vp} right now",
        "hurry up and {vp}", "just {vp}", "{vp} immediately", "{vp} and be quick about it",
-       "{vp} already", "i said {vp}", "hey you {vp}", "come on just {vp}"]
+       "{vp} already", "i said {vp}", "hey you {vp}", "come on just {vp}",
+       "{vp} quickly", "{vp} asap", "i told you to {vp}", "{vp} now please hurry",
+       "oi {vp}", "{vp} come on", "just {vp} will you", "{vp} i dont have all day"]
 
 acts:
   TakeToPlace:
@@ -87,20 +123,35 @@ acts:
     phrase_fills: 4
     slot: room
     every_surface: ["{room}", "{room} please"]   # (neutral) every slot word, bare
-    every_surface_noisy_fraction: 2.0
+    every_surface_noisy_fraction: 1.0
+    every_surface_typos: 1                       # + copies of each bare word with one typo
+    typo_words:   # every one-letter slip of these, alone, is that department ("retial", "helthcare")
+      retail: [retail, shop, store, shopping]
+      education: [education, school, classroom, learning]
+      tourism: [tourism, travel, holidays, tourist]
+      healthcare: [healthcare, health, medical, clinic]
     vps: ["take me to {room}", "show me {room}", "bring me to {room}", "lead me to {room}",
           "guide me to {room}", "walk me to {room}", "go to {room}", "get me to {room}",
           "accompany me to {room}", "point me to {room}", "show me the way to {room}",
           "take us to {room}", "show us {room}", "head to {room}", "escort me to {room}",
           "take me over to {room}", "walk me over to {room}", "head over to {room}",
-          "help me find {room}", "direct me to {room}"]
+          "help me find {room}", "direct me to {room}", "bring us to {room}",
+          "take me over to see {room}", "show me where {room} is", "show me the way to get to {room}",
+          "get me over to {room}", "lead us to {room}", "guide us to {room}", "bring me over to {room}",
+          "show me how {room} works", "let me see {room}", "take me to see {room}",
+          "steer me towards {room}", "point me in the direction of {room}", "navigate to {room}"]
     # requests that name no department: TakeToPlace without a room (the flow asks which one)
-    roomless_wrapper_fraction: 0.45
+    roomless_wrapper_fraction: 0.35
     roomless_vps: ["take me to a department", "show me a department", "take me somewhere",
                    "guide me", "show me around", "give me a tour", "lead the way",
                    "take me on a tour", "take me around", "guide me around",
                    "bring me to one of the departments", "show me something",
-                   "show me the sights", "give me a guided tour"]
+                   "show me the sights", "give me a guided tour", "show me the lab",
+                   "walk me through the lab", "take me through the lab", "show me whats interesting",
+                   "take me anywhere interesting", "pick a department for me", "lead on",
+                   "show me the highlights", "take me to the next one", "give us a tour",
+                   "show us around", "walk us around", "guide me through the exhibits",
+                   "take me to your favourite department", "show me the coolest thing here"]
     roomless_phrases:
       1: ["could you guide me please", "i would love a tour please", "could you show me around please",
           "i would like to see a department please", "would you take me somewhere please",
@@ -111,9 +162,20 @@ acts:
           "take me anywhere", "i want to see a department", "can we go somewhere",
           "i want to visit a department", "lets go somewhere", "can you give me a tour",
           "a tour please", "i would like to visit a department", "lets see a department",
-          "where could we go", "can you take me somewhere", "any department", "a department"]
+          "where could we go", "can you take me somewhere", "any department", "a department",
+          "i want to explore", "i would like to explore the lab", "lets explore", "i wanna explore",
+          "anything is fine", "any of them", "whichever", "whichever you like", "you choose",
+          "you decide", "surprise me", "any one will do", "it doesnt matter which one",
+          "i dont mind which", "any department will do", "doesnt matter", "up to you",
+          "somewhere interesting", "anywhere", "anywhere is fine", "the lab in general",
+          "i just want to look around", "im just browsing", "just looking around",
+          "i have some time to look around", "i am new here what should i see first",
+          "i am here for the tour", "i came for a tour", "is there a tour", "do you do tours",
+          "show me what you got", "where should i start", "i want to see everything",
+          "all of them", "lets start the tour", "start the tour", "the tour please"]
       -1: ["just take me somewhere", "lead the way already", "show me something already",
-           "tour now", "take me somewhere now", "come on show me around"]
+           "tour now", "take me somewhere now", "come on show me around",
+           "lead on already", "just pick one", "pick one and go", "just go somewhere"]
     phrases:
       1: ["i would love to see {room} please", "excuse me where is {room} please",
           "i would like to visit {room} if thats ok", "id love to visit {room} thank you",
@@ -121,7 +183,10 @@ acts:
           "excuse me how do i get to {room} please", "sorry could you tell me where {room} is",
           "i would be grateful if you could show me {room}", "{room} please thank you",
           "could we go to {room} please", "could we visit {room} please",
-          "would it be okay to go to {room} next", "i would appreciate seeing {room}"]
+          "would it be okay to go to {room} next", "i would appreciate seeing {room}",
+          "excuse me i am looking for {room}", "sorry which way to {room} please",
+          "i would really like to see {room} please", "if possible i would like to see {room}",
+          "hello i was hoping to see {room}", "i would love to check out {room} thanks"]
       0: ["i want to go to {room}", "i want to see {room}", "i would like to see {room}",
           "id like to visit {room}", "i would like to go to {room}", "where is {room}",
           "how do i get to {room}", "{room}", "{room} please", "lets go to {room}",
@@ -132,11 +197,32 @@ acts:
           "lets see {room}", "i think {room}", "the one about {room}", "{room} next",
           "can i see {room}", "id like to check out {room}", "which way is {room}",
           "is there {room} here", "where do i find {room}", "i was looking for {room}",
-          "we want to see {room}", "i need {room}", "where is the way to {room}"]
+          "we want to see {room}", "i need {room}", "where is the way to {room}",
+          "ive always wanted to see {room}", "i have always wanted to visit {room}",
+          "i heard there is {room} here", "i heard you have {room}", "im curious about {room}",
+          "i am really curious about {room}", "i want to know more about {room}",
+          "i came here for {room}", "we came to see {room}", "im here to see {room}",
+          "my friend told me about {room}", "someone told me to check out {room}",
+          "id love to check out {room}", "id like to have a look at {room}", "can we check out {room}",
+          "lets check out {room}", "how about {room}", "what about {room} then",
+          "i would like to see how {room} works", "i want to see what {room} is about",
+          "{room} sounds interesting", "{room} looks interesting", "i am into {room}",
+          "is {room} far", "are we near {room}", "where do i go for {room}", "wheres {room}",
+          "where r {room}", "um {room} i think", "uh {room} maybe", "so {room} then",
+          "i think ill go with {room}", "lets do {room}", "{room} would be good",
+          "{room} is what i want to see", "the {room} i guess", "hmm {room}", "{room} lol",
+          "{room} first", "first {room}", "{room} then", "can we start with {room}",
+          "i work in {room} so i want to see it", "i am a student interested in {room}",
+          "my mum works in {room} can i see yours", "we are interested in {room}",
+          "is there anything on {room}", "do you have anything about {room}",
+          "what is there about {room} can you show me", "how do i find {room}",
+          "which direction is {room}", "is {room} this way", "any chance of seeing {room}"]
       -1: ["{room} now", "i said {room}", "{room} and hurry", "{room} come on",
            "i demand to see {room}", "you will take me to {room}", "{room} already",
            "get me to {room} you stupid robot", "where is {room} come on",
-           "just tell me where {room} is", "{room} quick", "{room} i said"]
+           "just tell me where {room} is", "{room} quick", "{room} i said",
+           "{room} lets go", "come on {room} lets go", "{room} hurry", "{room} asap",
+           "i want {room} now", "{room} move it", "{room} go", "{room} already come on"]
     fixed:   # [text, value, politeness]: everyday needs that name no department
       - [i need a doctor, healthcare, 0]
       - [i need to see a doctor, healthcare, 0]
@@ -158,6 +244,27 @@ acts:
       - [could you help me find a doctor please, healthcare, 1]
       - [could you show me where i can buy something, retail, 1]
       - [find me a doctor now, healthcare, -1]
+      - [i cut my finger, healthcare, 0]
+      - [i hurt myself, healthcare, 0]
+      - [i need some medicine, healthcare, 0]
+      - [i am interested in robots in hospitals, healthcare, 0]
+      - [how do robots help patients, healthcare, 0]
+      - [i am a nurse can i see what you have for nurses, healthcare, 0]
+      - [i want to see how robots help doctors, healthcare, 0]
+      - [i want to see how robots sell things, retail, 0]
+      - [how do robots work in shops, retail, 0]
+      - [i am interested in robots in stores, retail, 0]
+      - [i need to buy a present, retail, 0]
+      - [i want to see the future of shopping, retail, 0]
+      - [how do robots teach kids, education, 0]
+      - [i am a teacher what do you have for schools, education, 0]
+      - [i want to see robots that teach, education, 0]
+      - [i am interested in robots in classrooms, education, 0]
+      - [i want to see how robots help travellers, tourism, 0]
+      - [we are planning our holidays, tourism, 0]
+      - [i need to book a trip, tourism, 0]
+      - [where can i plan my vacation, tourism, 0]
+      - [i am interested in robots for tourists, tourism, 0]
 
   MoveRobot:
     vp_fills: 8
@@ -203,8 +310,11 @@ acts:
       0: ["hello", "hi", "hey", "hi there", "hello there", "hey there", "hello pepper",
           "hi pepper", "hey pepper", "hello robot", "hi robot", "howdy", "hiya", "hey hi",
           "whats up", "hows it going", "sup", "helo", "hellooo", "hey how is it going",
-          "hi hi", "hello again", "morning", "evening", "hey whats up pepper"]
-      -1: ["yo", "hey you", "oi robot", "yo robot", "hey you there", "oi"]
+          "hi hi", "hello again", "morning", "evening", "hey whats up pepper",
+          "heyy", "hiii", "hey hey", "hey how are you",
+          "hi there pepper", "hello hello", "hey robot", "hello is anyone there", "good morning robot"]
+      -1: ["yo", "hey you", "oi robot", "yo robot", "hey you there", "oi", "oi you",
+           "hey robot wake up", "yo pepper"]
 
   Thanking:
     noisy_fraction: 2.0
@@ -215,9 +325,14 @@ acts:
           "thanks for the tour", "thank you for showing me", "thanks a bunch", "great thanks",
           "thanks that was helpful", "i appreciate it", "thank you kindly",
           "that was very helpful thank you", "thanks for your help", "thank you for your help",
-          "nice thanks", "awesome thanks", "thanks a million", "tysm", "thnx", "thanx"]
+          "nice thanks", "awesome thanks", "thanks a million", "tysm", "thnx", "thanx",
+          "thanks so much that was great", "thank you that was really interesting",
+          "thanks pepper you are a star", "you have been very helpful thanks", "thanks a ton"]
       0: ["ok that was useful", "that was nice", "great job", "good job", "well done",
-          "that was interesting", "cool that was cool"]
+          "that was interesting", "cool that was cool", "ok thanks", "thanks i guess",
+          "ok thank you", "alright thanks"]
+      -1: ["ok whatever thanks", "yeah thanks i suppose", "gee thanks",
+           "thanks for wasting my time", "thanks i guess whatever", "yeah yeah thanks"]
 
   Goodbye:
     noisy_fraction: 2.0
@@ -229,8 +344,11 @@ acts:
           "farewell", "catch you later", "later", "i have to go", "i have to leave now",
           "im leaving", "i am leaving now", "good night", "cya", "bye pepper", "goodbye pepper",
           "see you around", "i am off", "im off now", "so long", "i gotta go", "bye for now",
-          "until next time", "see you soon", "ok bye", "alright bye", "i must go now"]
-      -1: ["bye already", "im out", "later loser", "whatever bye", "i am done here bye"]
+          "until next time", "see you soon", "ok bye", "alright bye", "i must go now",
+          "see you next time",
+          "gotta go bye", "time to go bye", "ok i am leaving bye", "bye for now robot"]
+      -1: ["bye already", "im out", "later loser", "whatever bye", "i am done here bye",
+           "im outta here", "bye robot whatever"]
 
   Accept:
     noisy_fraction: 2.0
@@ -239,7 +357,13 @@ acts:
           "that would be lovely thank you", "yes thank you", "sure thanks", "yes please lead the way",
           "i would love that", "yes that would be nice", "id love to", "with pleasure",
           "yes id like that very much", "sure that would be great thank you",
-          "yes please take me there", "oh yes please", "yes i would like that"]
+          "yes please take me there", "oh yes please", "yes i would like that",
+          "that sounds lovely thanks", "lovely yes please",
+          "yes that sounds great thanks", "oh that would be nice thank you", "wonderful yes",
+          "yes please that would be great", "i would love that thanks a lot", "gladly",
+          "yes thats very kind of you", "sure if you dont mind", "yes if its no trouble",
+          "absolutely thank you", "certainly thank you", "definitely thanks", "sure thing thank you",
+          "yes please thanks a lot", "ok yes thank you", "great yes thanks", "yes gladly thank you"]
       0: ["yes", "yeah", "yep", "yup", "sure", "ok", "okay", "alright", "of course", "sounds good",
           "why not", "lets go", "lets do it", "absolutely", "definitely", "sure thing", "ya",
           "yes lets go", "ok lets go", "yes i want to", "i want to", "fine", "go on then",
@@ -247,9 +371,14 @@ acts:
           "right lets go", "yes i want to see it", "ok take me there", "yes show me",
           "i would like to visit", "yes i would", "sounds great", "perfect", "great lets go",
           "yeah why not", "okey", "yess", "k", "kk", "yes lets see it", "yes next one",
-          "ok the next one", "yes that one", "sure lets see it", "let us go"]
+          "ok the next one", "yes that one", "sure lets see it", "let us go",
+          "yeah lets go", "ok cool", "sure why not", "yeah that works", "works for me",
+          "ok sounds good", "yes i would like to see it", 
+          "yes i want to go there", "go for it", "ok then", "alright then", "yep", "yeah go on",
+          "i guess so", "sure go ahead", "yes please go", "uh yeah sure", "mhm", "uh huh"]
       -1: ["yeah whatever", "fine whatever", "yes hurry up", "yes just go", "yeah yeah go",
-           "yes already", "ok fine just go", "yes obviously", "yes come on"]
+           "yes already", "ok fine just go", "yes obviously", "yes come on",
+           "fine lets get it over with", "yes go already", "ok ok go", "yeah yeah hurry up"]
 
   Reject:
     noisy_fraction: 2.0
@@ -287,6 +416,11 @@ acts:
           "stop you are going to hit something", "mind the people", "look out", "stopp",
           "stahp", "wait up", "hold up", "wait for me", "not so fast", "stop going",
           "dont go", "stop the navigation", "cancel the tour", "careful there is a wall",
+          "hold on a sec", "wait a sec", "give me a second", "one moment", "just a moment",
+          "hang on a minute", "hold on i lost my friend",
+          "wait i need to tie my shoe", "please wait for my kids", "stop for a moment",
+          "can you wait", "wait up please", "hold on wait", "stop moving please",
+          "stop here please", "pause for a second", 
           "careful theres a table", "watch out theres a person", "careful you will hit the box",
           "mind the chair", "careful someone is there", "look out there is a child",
           "watch out for the door", "careful you are too close", "wait there is something in the way"]
@@ -304,6 +438,8 @@ acts:
           "give me the list of departments", "show me what there is"]
     phrases:
       1: ["what can you show me please", "could you tell me what i can visit",
+          "excuse me what can i see here", "excuse me what is there to see", "sorry what is in here",
+          "excuse me which departments are here", "excuse me what do you have here",
           "may i ask what there is to see", "excuse me what places are there",
           "would you mind telling me which departments there are",
           "please could you tell me what i can see here"]
@@ -318,6 +454,11 @@ acts:
           "where else can we go", "any other places", "what is left to see",
           "what can you do", "what do you do", "how many departments are there",
           "what sections are there", "i dont know what is there", "options please",
+          "whats in here", "what is in this place", "what have you got", "what do you have to show",
+          "give me an overview", "what is in this building", "what departments can i see",
+          "which places are there", "what can i look at", "what is worth seeing",
+          "what are the choices", "list the places please", "what is on offer",
+          "which areas can i visit", "what is there to do here", "what are the exhibits",
           "what are the departments", "what exhibits are there", "tell me more about this place"]
       -1: ["just tell me what is here", "what is here come on", "list them now",
            "tell me what you got", "what do you even have"]
@@ -379,7 +520,23 @@ acts:
            "where can i get a coffee nearby", "is there a bar around here", "where can i print",
            "whats your favourite movie", "what is your age", "whats your phone number",
            "what is the name of this building", "whats the time", "what a lovely morning",
-           "nice weather today", "its cold in here", "i love this city", "what is this robot made of"]
+           "nice weather today", "its cold in here", "i love this city", "what is this robot made of",
+          "what a nice day", "lovely weather", "what a day", "nice day isnt it", "such a sunny day",
+          "where can i get a coffee", "i need a coffee", "can you get me some water",
+          "where can i charge my phone", "my battery is dead", "do you have a charger",
+          "where are the toilets", "i need the loo", "where is the ladies room", "i need to pee",
+          "how do i get out of here", "where is the way out", "which way to the exit",
+          "where is the reception", "where can i leave my coat", "where are the stairs",
+          "are you single", "do you have a girlfriend", "lol you are so dumb", "you are stupid",
+          "whats the score", "who won the match", "what is the news today",
+          "where can i buy a ticket", "can you book me a table", "i want a pizza",
+          "can you take a photo of us", "take a selfie with me", "can you sing",
+          "can you dance", "do you like your job", "how much do you cost", "who built you",
+          "what is your battery level", "can i touch you", "what os do you run", "haha",
+          "lol", "ok cool whatever", "hmm interesting", "i see", "oh really", "mmm", "huh",
+          "where can i park my bike", "is there a bus to the city", "when is the next train",
+          "is the cafe open", "where can i get lunch", "can i smoke here",
+          "i wonder what time it is", "i am waiting for my friend", "my friend is late"]
 
 noise:
   fillers: [um, uh, like, erm, hmm, so, well, ok so, uhm, er]
@@ -398,7 +555,10 @@ noise:
     going: [gonna]
   textspeak_rate: 0.5
   prefixes: [hi, hello, hey, hello pepper, hi pepper, hey there, excuse me, ok, alright, right,
-             okay pepper, so]
+             okay pepper, so, so um, ok so like, um so, hi there, well, right so, hmm ok, oh,
+             hey pepper, hello there, ok so, alright so, so yeah]
   prefix_rate: 0.3          # noisy copies of request acts that open with a greeting or "ok"
+  suffixes: [lol, haha, i think, if you can, ok, i guess, then, maybe, for me, right, real quick]
+  suffix_rate: 0.2          # noisy copies of request acts that trail off (neutral words only)
   prefix_acts: [TakeToPlace, MoveRobot, TurnRobot, ListPlaces, OutOfScope]
   typo_rate: 0.5            # chance a noisy copy gets one typo (swap / drop / double a letter)

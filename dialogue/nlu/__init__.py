@@ -43,8 +43,11 @@ class NLU:
                                     "run `python -m models.nlu.train`")
         import torch
         torch.set_num_threads(1)
-        return cls(RNNNLU.load(ckpt_dir / "hrnn"), SnipsNLU.load(ckpt_dir / "snips_engine"),
-                   Calibration.load(ckpt_dir / "calibration.json"))
+        rnn = RNNNLU.load(ckpt_dir / "hrnn")
+        if rnn.model.cfg.sent_dim:  # wide & deep act head: load MiniLM now, not in a visitor's turn
+            from models.encoder import load as load_encoder
+            load_encoder()
+        return cls(rnn, SnipsNLU.load(ckpt_dir / "snips_engine"), Calibration.load(ckpt_dir / "calibration.json"))
 
     def _english_enough(self, text: str) -> bool:
         letters = [c for c in text if c.isalpha()]

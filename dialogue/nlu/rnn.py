@@ -1,8 +1,10 @@
 """Hierarchical-RNN inference: text -> SourceResult (raw act distribution, slot, value)."""
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
+import numpy as np
 import torch
 
 from dialogue.nlu.snips_engine import MAX_CHARS, SourceResult
@@ -23,7 +25,8 @@ class RNNNLU:
 
     @torch.no_grad()
     def logits(self, texts: list[str]) -> dict[str, torch.Tensor]:
-        return self.model(*self.tok.encode([t[:MAX_CHARS] for t in texts]))
+        texts = [t[:MAX_CHARS] for t in texts]
+        return self.model(*self.tok.encode(texts), sent=sentence_vectors(self.model, self.tok, texts))
 
     def parse_batch(self, texts: list[str], temperature: float = 1.0) -> list[SourceResult]:
         """Act probabilities (softmax of logits / temperature) and, for an act that takes a slot
@@ -61,6 +64,43 @@ class RNNNLU:
 
     def parse(self, text: str, temperature: float = 1.0) -> SourceResult:
         return self.parse_batch([text], temperature)[0]
+
+
+_PRIMED: dict[str, np.ndarray] = {}  # filled only by training / evaluation (prime), never by user input
+_PRIMED_LOCK = threading.Lock()
+
+
+def encoder_text(tok: hrnn.Tokenizer, text: str) -> str:
+    """What the sentence encoder reads: the words the RNN reads (normalised, cut to MAX_TOKENS)."""
+    return " ".join(tok.words(text[:MAX_CHARS]))
+
+
+def prime(tok: hrnn.Tokenizer, texts: list[str]) -> None:
+    """Encode a corpus in large batches once (training, cross-validation): ~2 ms per text instead
+    of one model call per utterance."""
+    from models.encoder import encode
+    with _PRIMED_LOCK:
+        todo = list(dict.fromkeys(k for k in (encoder_text(tok, t) for t in texts) if k not in _PRIMED))
+    if todo:
+        vecs = encode(todo)
+        with _PRIMED_LOCK:
+            _PRIMED.update(zip(todo, vecs))
+
+
+def sentence_vectors(model: hrnn.HRNN, tok: hrnn.Tokenizer, texts: list[str]) -> torch.Tensor | None:
+    """MiniLM embeddings [B, 384] for a wide & deep checkpoint; None for a plain one (then the
+    encoder is never loaded)."""
+    if not model.cfg.sent_dim:
+        return None
+    from models.encoder import encode
+    keys = [encoder_text(tok, t) for t in texts]
+    with _PRIMED_LOCK:
+        rows = [_PRIMED.get(k) for k in keys]
+    missing = [k for k, r in zip(keys, rows) if r is None]
+    if missing:
+        fresh = iter(encode(missing))
+        rows = [r if r is not None else next(fresh) for r in rows]
+    return torch.from_numpy(np.stack(rows).astype(np.float32))
 
 
 def hrnn_values(act: str) -> tuple[str, ...]:

@@ -7,6 +7,9 @@ Two sources, both reviewable YAML under data/nlu/:
 * heldout.yaml -> the *heldout* split: hand-written natural utterances, not generated from the
   templates, never used by any training (NLU or politeness). A hand-written text that the
   generator also produces is in train, so it is left out of heldout: the split stays clean.
+* dev_natural.yaml -> the *dev* split: a blind set written from scenario.md only by someone who
+  never saw the templates (capitals, punctuation, fillers kept in the YAML; normalised here). Never
+  trained on; like heldout, a text the generator also produces is left out.
 
 Politeness: 1 polite, 0 neutral, -1 impolite, None where it does not apply (scenario.md).
 """
@@ -25,6 +28,7 @@ import yaml
 DATA_DIR = Path(__file__).resolve().parents[2] / "data" / "nlu"
 TEMPLATES = DATA_DIR / "templates.yaml"
 HELDOUT = DATA_DIR / "heldout.yaml"
+DEV = DATA_DIR / "dev_natural.yaml"
 
 ACTS: tuple[str, ...] = ("Greeting", "Thanking", "Goodbye", "TakeToPlace", "MoveRobot", "TurnRobot",
                          "Accept", "Reject", "AbortRobot", "ListPlaces", "OutOfScope")
@@ -79,6 +83,36 @@ def gerund(vp: str) -> str:
     return " ".join([g] + words[1:])
 
 
+def room_heads(spec: dict[str, Any], value: str) -> list[str]:
+    """A department's head words alone and with "the" ("boutique", "the pharmacy"): bare answers,
+    and Snips' entity synonyms (all composed words would make Snips' fit take minutes; a head
+    inside "the checkout demo" is matched all the same)."""
+    heads = (spec.get("room_compose") or {}).get("heads", {}).get(value, [])
+    return list(dict.fromkeys(normalise(w) for h in heads for w in (h, f"the {h}")))
+
+
+def composed_rooms(spec: dict[str, Any]) -> dict[str, list[str]]:
+    """Room value -> words made from `room_compose`: every head alone, with "the", and with every
+    tail ("boutique", "the pharmacy", "the checkout demo"), in a fixed order."""
+    comp = spec.get("room_compose") or {}
+    out: dict[str, list[str]] = {}
+    for value, heads in (comp.get("heads") or {}).items():
+        words: list[str] = []
+        for h in heads:
+            words += [h, f"the {h}"] + [f"the {h} {t}" for t in comp.get("tails", [])]
+        out[value] = list(dict.fromkeys(normalise(w) for w in words))
+    return out
+
+
+def one_edit_typos(word: str) -> list[str]:
+    """Swaps, drops and doubled letters inside a word (first and last letter kept), as `_typo`."""
+    out = []
+    for j in range(1, len(word) - 1):
+        out += [word[:j] + word[j + 1] + word[j] + word[j + 2:], word[:j] + word[j + 1:],
+                word[:j] + word[j] + word[j:]]
+    return [w for w in dict.fromkeys(out) if w != word and " " not in w.strip()]
+
+
 class _Generator:
     """Expands templates.yaml; one seeded RNG drawn in a fixed order keeps output reproducible."""
 
@@ -87,6 +121,14 @@ class _Generator:
         self.rng = random.Random(int(spec["seed"]))
         self.noise = spec["noise"]
         self.entities: dict[str, dict[str, list[str]]] = spec["entities"]
+        self.composed = composed_rooms(spec)
+        self.composed_share = float((spec.get("room_compose") or {}).get("composed_share", 0.0))
+
+    def _surface(self, entity: str, value: str) -> str:
+        """A slot word: from the entity's list or (rooms, `composed_share` of draws) a composed one."""
+        if entity == "room" and self.composed.get(value) and self.rng.random() < self.composed_share:
+            return self.rng.choice(self.composed[value])
+        return self.rng.choice(self.entities[entity][value])
 
     def _fill(self, template: str, slot_key: str | None, surface: str | None,
               other: str | None = None) -> str:
@@ -150,7 +192,7 @@ class _Generator:
                         names = sorted(values)
                         value = names[counter % len(names)]
                         counter += 1
-                        surface = self.rng.choice(values[value])
+                        surface = self._surface(entity, value)
                         slots = {slot: value}
                     if has_other:
                         other = self.rng.choice(self.entities["other_place"])
@@ -158,9 +200,14 @@ class _Generator:
                     yield Grouped(Example(normalise(text), act, slots, pol), group)
             for template in act_spec.get("every_surface", []) or []:
                 for value in sorted(values):  # bare slot words must all be known: "retail", "the clinic"
-                    for surface in values[value]:
+                    heads = room_heads(self.spec, value) if entity == "room" else []
+                    for surface in dict.fromkeys(list(values[value]) + heads):
                         yield Grouped(Example(self._fill(template, slot, surface), act, {slot: value}, 0),
                                       f"es:{template}:{value}")
+            for value, words in sorted((act_spec.get("typo_words") or {}).items()):
+                for word in words:  # every one-letter slip of a department's name, said alone
+                    for typo in one_edit_typos(word):
+                        yield Grouped(Example(typo, act, {slot: value}, 0), f"es:typo:{value}")
             for i in range(int(act_spec.get("gibberish", 0))):
                 yield Grouped(Example(self._gibberish(), act, {}, None), f"gb:{i % 50}")
             for text, value, pol in act_spec.get("fixed", []) or []:
@@ -185,6 +232,8 @@ class _Generator:
             words = self._typo(words)
         if ex.act in nz.get("prefix_acts", ()) and self.rng.random() < nz.get("prefix_rate", 0.0):
             words = self.rng.choice(nz["prefixes"]).split() + words
+        if ex.act in nz.get("prefix_acts", ()) and self.rng.random() < nz.get("suffix_rate", 0.0):
+            words = words + self.rng.choice(nz["suffixes"]).split()
         if self.rng.random() < nz["filler_rate"] or " ".join(words) == ex.text:
             pos = 0 if self.rng.random() < 0.6 or len(words) < 2 else self.rng.randrange(1, len(words))
             words = words[:pos] + self.rng.choice(nz["fillers"]).split() + words[pos:]
@@ -218,6 +267,12 @@ class _Generator:
                 act_frac = float(act_spec.get("every_surface_noisy_fraction", act_frac))
             n = int(act_frac) + (1 if self.rng.random() < act_frac - int(act_frac) else 0)
             out.extend(Grouped(self.noisy(g.example), g.group) for _ in range(n))
+            if g.group.startswith("es:") and len(g.example.text.split()) <= 2:
+                # a bare department word with a typo ("retial", "helthcare") is still that department
+                for _ in range(int(act_spec.get("every_surface_typos", 0))):
+                    e = g.example
+                    out.append(Grouped(Example(" ".join(self._typo(e.text.split())), e.act, dict(e.slots),
+                                               e.politeness), g.group))
         return out
 
 
@@ -226,26 +281,26 @@ def _load_yaml(path: Path) -> Any:
         return yaml.safe_load(fh)
 
 
-@lru_cache(maxsize=1)
-def _heldout_all() -> tuple[Example, ...]:
-    rows = _load_yaml(HELDOUT)["examples"]
+def _hand_written(path: Path) -> tuple[Example, ...]:
+    """Rows [text, act, slots or null, politeness] of a hand-written YAML split, validated."""
     out = []
-    for text, act, slots, pol in rows:
+    for row in _load_yaml(path)["examples"]:
+        text, act, slots, pol = row
         if not isinstance(text, str):  # YAML reads bare no/yes/on as booleans: quote them
-            raise ValueError(f"heldout.yaml: text {text!r} is not a string; quote it")
+            raise ValueError(f"{path.name}: text {text!r} is not a string; quote it")
         if act not in ACTS:
-            raise ValueError(f"heldout.yaml: unknown act {act!r} in {text!r}")
+            raise ValueError(f"{path.name}: unknown act {act!r} in {text!r}")
         out.append(Example(normalise(str(text)), act, dict(slots or {}),
                            None if pol is None else int(pol)))
     return tuple(out)
 
 
-@lru_cache(maxsize=1)
-def _heldout() -> tuple[Example, ...]:
+@lru_cache(maxsize=2)
+def _hand_split(path: Path) -> tuple[Example, ...]:
     """Hand-written examples whose text the generator does not also produce (those are not held out:
     the deployed models should know "hello" and "stop"), so no held-out text is ever trained on."""
     train = {g.example.text for g in _train_grouped()}
-    return tuple(e for e in _heldout_all() if e.text not in train)
+    return tuple(e for e in _hand_written(path) if e.text not in train)
 
 
 @lru_cache(maxsize=1)
@@ -269,14 +324,17 @@ def load_grouped(split: str = "train") -> list[Grouped]:
 
 
 def load_examples(split: str = "train") -> list[Example]:
-    """Examples of one split: "train" (generated), "heldout" (hand-written) or "all"."""
+    """Examples of one split: "train" (generated), "heldout" (hand-written), "dev" (blind,
+    hand-written from scenario.md) or "all" (the three)."""
     if split == "train":
         return [g.example for g in _train_grouped()]
     if split == "heldout":
-        return list(_heldout())
+        return list(_hand_split(HELDOUT))
+    if split == "dev":
+        return list(_hand_split(DEV))
     if split == "all":
-        return load_examples("train") + load_examples("heldout")
-    raise ValueError(f"unknown split {split!r}: use 'train', 'heldout' or 'all'")
+        return load_examples("train") + load_examples("heldout") + load_examples("dev")
+    raise ValueError(f"unknown split {split!r}: use 'train', 'heldout', 'dev' or 'all'")
 
 
 @lru_cache(maxsize=1)
@@ -288,7 +346,7 @@ def entity_surfaces() -> dict[str, dict[str, tuple[str, ...]]]:
     for entity in ("room", "direction", "turn"):
         values: dict[str, set[str]] = {}
         for value, surfaces in spec["entities"][entity].items():
-            forms = {normalise(x) for x in surfaces}
+            forms = {normalise(x) for x in surfaces} | set(room_heads(spec, value) if entity == "room" else [])
             if entity != "room":
                 forms |= {gerund(x) for x in forms}
             values[value] = forms
@@ -302,14 +360,14 @@ ACT_ENTITY: dict[str, str] = {"TakeToPlace": "room", "MoveRobot": "direction", "
 def data_hash() -> str:
     """SHA-256 of the dataset sources (YAML + this generator), recorded in the checkpoint manifest."""
     h = hashlib.sha256()
-    for p in (TEMPLATES, HELDOUT, Path(__file__)):  # the generator's code shapes the data too
+    for p in (TEMPLATES, HELDOUT, DEV, Path(__file__)):  # the generator's code shapes the data too
         h.update(p.read_bytes())
     return h.hexdigest()
 
 
 if __name__ == "__main__":
     from collections import Counter
-    for split in ("train", "heldout"):
+    for split in ("train", "heldout", "dev"):
         exs = load_examples(split)
         print(split, len(exs), dict(Counter(e.act for e in exs)),
               dict(Counter(e.politeness for e in exs)))

@@ -1,6 +1,7 @@
 """`python -m models.nlu.evaluate` (make eval): NLU quality of the RNN, Snips and their fusion.
 
-* held-out split (hand-written, never trained on) with the committed checkpoints;
+* held-out split (hand-written, never trained on) and dev split (blind, written from scenario.md
+  by someone who never saw the data; never trained on) with the committed checkpoints;
 * k-fold cross-validation on the train split, folds by template group (a phrasing never appears in
   both the fitting and the scoring part), both sources refitted per fold, checkpoint temperatures.
 Figures: act accuracy, slot-value exact match (on examples whose gold act has a slot), frame
@@ -24,6 +25,9 @@ SOURCES = ("rnn", "snips", "fusion")
 def predict(nlu: Any, examples: list[Example]) -> dict[str, list[tuple[str, dict[str, str]]]]:
     """(act, slots) per example for each source and the fusion."""
     out: dict[str, list[tuple[str, dict[str, str]]]] = {s: [] for s in SOURCES}
+    if getattr(nlu.rnn.model.cfg, "sent_dim", 0):
+        from dialogue.nlu.rnn import prime
+        prime(nlu.rnn.tok, [e.text for e in examples])  # batched MiniLM pass, same vectors
     for e in examples:
         r = nlu.understand(e.text)
         out["fusion"].append((r["act"], r["slots"]))
@@ -48,12 +52,17 @@ def score(golds: list[Example], preds: list[tuple[str, dict[str, str]]]) -> dict
             "oos_recall": round(tp / gold_oos, 4) if gold_oos else 1.0}
 
 
-def evaluate_heldout(ckpt_dir: Path | None = None) -> dict[str, dict[str, float]]:
+def evaluate_split(split: str = "heldout", ckpt_dir: Path | None = None) -> dict[str, dict[str, float]]:
+    """Scores of each source and the fusion on a hand-written split ("heldout" or "dev")."""
     from dialogue.nlu import CHECKPOINT_DIR, NLU
     nlu = NLU.load(Path(ckpt_dir or CHECKPOINT_DIR))
-    held = load_examples("heldout")
-    preds = predict(nlu, held)
-    return {s: score(held, preds[s]) for s in SOURCES}
+    exs = load_examples(split)
+    preds = predict(nlu, exs)
+    return {s: score(exs, preds[s]) for s in SOURCES}
+
+
+def evaluate_heldout(ckpt_dir: Path | None = None) -> dict[str, dict[str, float]]:
+    return evaluate_split("heldout", ckpt_dir)
 
 
 def confusion(golds: list[Example], preds: list[tuple[str, dict[str, str]]]) -> str:
@@ -66,7 +75,7 @@ def confusion(golds: list[Example], preds: list[tuple[str, dict[str, str]]]) -> 
     return "\n".join(lines)
 
 
-def cross_validate(folds: int, epochs: int) -> tuple[dict[str, dict[str, float]], list[Example], dict[str, list]]:
+def cross_validate(folds: int, epochs: int, sentence_encoder: bool = True) -> tuple[dict[str, dict[str, float]], list[Example], dict[str, list]]:
     """Grouped k-fold CV; returns pooled scores, the gold list and the pooled predictions."""
     from dialogue.nlu import CHECKPOINT_DIR, NLU
     from dialogue.nlu.fusion import Calibration
@@ -81,7 +90,7 @@ def cross_validate(folds: int, epochs: int) -> tuple[dict[str, dict[str, float]]
         test = [g.example for g in grouped if zlib.crc32(g.group.encode()) % folds == k]
         fit = [g.example for g in grouped if zlib.crc32(g.group.encode()) % folds != k]
         t0 = time.perf_counter()
-        rnn, snips, _ = fit_both(fit, FitConfig(epochs=epochs), progress=False)
+        rnn, snips, _ = fit_both(fit, FitConfig(epochs=epochs, sentence_encoder=sentence_encoder), progress=False)
         preds = predict(NLU(rnn, snips, cal), test)
         golds += test
         for s in SOURCES:
@@ -105,23 +114,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--folds", type=int, default=5, help="cross-validation folds (0 = none)")
     ap.add_argument("--epochs", type=int, default=5,
                     help="HRNN epochs per fold (5, not 8, keeps make eval to a few minutes)")
-    ap.add_argument("--errors", action="store_true", help="list held-out errors of the fusion")
+    ap.add_argument("--errors", action="store_true", help="list held-out and dev errors of the fusion")
+    ap.add_argument("--ckpt", type=Path, default=None, help="checkpoint folder (default: the committed one)")
     args = ap.parse_args(argv or [])
     import torch
     torch.set_num_threads(1)
     from dialogue.nlu import CHECKPOINT_DIR, NLU
-    held = load_examples("heldout")
-    preds = predict(NLU.load(CHECKPOINT_DIR), held)
-    print(table(f"held-out split ({len(held)} hand-written utterances, committed checkpoints)",
-                {s: score(held, preds[s]) for s in SOURCES}))
-    print("\nfusion confusion matrix (held-out)\n" + confusion(held, preds["fusion"]))
-    if args.errors:
-        for g, p in zip(held, preds["fusion"]):
-            if p != (g.act, g.slots):
-                print(f"  {g.text!r}: gold {g.act} {g.slots} -> {p[0]} {p[1]}")
+    nlu = NLU.load(args.ckpt or CHECKPOINT_DIR)
+    titles = {"heldout": "held-out split ({n} hand-written utterances, committed checkpoints)",
+              "dev": "dev split ({n} blind natural utterances written from scenario.md, committed checkpoints)"}
+    for split, title in titles.items():
+        exs = load_examples(split)
+        preds = predict(nlu, exs)
+        print(table(title.format(n=len(exs)), {s: score(exs, preds[s]) for s in SOURCES}))
+        print(f"\nfusion confusion matrix ({split})\n" + confusion(exs, preds["fusion"]) + "\n")
+        if args.errors:
+            for g, p in zip(exs, preds["fusion"]):
+                if p != (g.act, g.slots):
+                    print(f"  {g.text!r}: gold {g.act} {g.slots} -> {p[0]} {p[1]}")
+            print()
     if args.folds > 1:
         print(f"\n{args.folds}-fold cross-validation on the train split (grouped by template)", flush=True)
-        cv, golds, pooled = cross_validate(args.folds, args.epochs)
+        cv, golds, pooled = cross_validate(args.folds, args.epochs, bool(nlu.rnn.model.cfg.sent_dim))
         print(table("pooled over folds", cv))
         print("\nfusion confusion matrix (cross-validation)\n" + confusion(golds, pooled["fusion"]))
     return 0

@@ -10,6 +10,7 @@ from torch import nn
 from tqdm import tqdm
 
 from models.nlu.dataset import ACTS, Example
+from dialogue.nlu.rnn import prime, sentence_vectors
 from models.nlu.hrnn import HRNN, HRNNConfig, Tokenizer, slot_target
 
 
@@ -22,6 +23,7 @@ class FitConfig:
     word_dropout: float = 0.15
     seed: int = 7
     threads: int = 1
+    sentence_encoder: bool = True  # wide & deep act head over MiniLM (models/encoder.py), docs/nlu.md
 
 
 def seed_everything(seed: int) -> None:
@@ -41,11 +43,14 @@ def fit_rnn(examples: list[Example], fc: FitConfig | None = None, cfg: HRNNConfi
             progress: bool = True) -> tuple[HRNN, Tokenizer]:
     """Train act, slot and value heads jointly (sum of cross-entropies)."""
     fc = fc or FitConfig()
-    cfg = cfg or HRNNConfig()
+    cfg = cfg or HRNNConfig(sent_dim=384 if fc.sentence_encoder else 0)
     torch.set_num_threads(fc.threads)
     seed_everything(fc.seed)
     tok = Tokenizer.build([e.text for e in examples], cfg)
     model = HRNN(len(tok.vocab), cfg)
+    texts = [e.text for e in examples]
+    if cfg.sent_dim:
+        prime(tok, texts)  # one batched pass over the corpus; the vectors are reused every epoch
     counts = Counter(e.act for e in examples)
     top = max(counts.values())
     act_w = torch.tensor([(top / counts.get(a, top)) ** 0.5 for a in ACTS], dtype=torch.float)
@@ -65,7 +70,8 @@ def fit_rnn(examples: list[Example], fc: FitConfig | None = None, cfg: HRNNConfi
             drop = (torch.rand(ids.shape) < fc.word_dropout) & (ids > 2)
             ids = ids.masked_fill(drop, 1)
             t = torch.tensor([targets[j] for j in idx], dtype=torch.long)
-            out = model(ids, grams, lengths, slot=t[:, 2])
+            sent = sentence_vectors(model, tok, [texts[j] for j in idx])
+            out = model(ids, grams, lengths, slot=t[:, 2], sent=sent)
             loss = loss_act(out["act"], t[:, 0]) + loss_ce(out["slot"], t[:, 1]) + loss_ce(out["value"], t[:, 3])
             opt.zero_grad()
             loss.backward()

@@ -6,6 +6,11 @@ Layer 3: a GRU over the layer-2 states; pooled -> slot value, where the detected
 that masks which values are allowed (a room slot can only yield a room, ...). "none" is a value too:
 "take me somewhere" is TakeToPlace whose room value is none, so the model need not invent a room.
 
+Wide & deep act head (optional, `sent_dim` > 0): the frozen all-MiniLM-L6-v2 sentence embedding of
+the utterance (models/encoder.py) is concatenated with layer 1's pooled utt_rep1 before the act
+classifier, so phrasings far from the templates still land near their act; the three RNN layers
+are unchanged and are still what decode the slot and its value.
+
 Tokens are embedded as word vector + mean of hashed character 3-grams (fastText style), so typos
 and unseen words ("retial", "healthcre") still land near the words they resemble; training uses word
 dropout so the model learns to lean on the n-grams. Empty input is a single <empty> token.
@@ -39,6 +44,7 @@ class HRNNConfig:
     ngram_n: int = 3
     max_ngrams: int = 16
     dropout: float = 0.2
+    sent_dim: int = 0  # > 0: wide & deep act head over a sentence embedding of this size (MiniLM: 384)
 
 
 class Tokenizer:
@@ -109,7 +115,7 @@ class HRNN(nn.Module):
         self.rnn1 = nn.GRU(cfg.emb_dim, h, batch_first=True, bidirectional=True)
         self.rnn2 = nn.GRU(2 * h, h, batch_first=True, bidirectional=True)
         self.rnn3 = nn.GRU(2 * h, h, batch_first=True, bidirectional=True)
-        self.act_head = nn.Linear(4 * h, len(ACTS))
+        self.act_head = nn.Linear(4 * h + cfg.sent_dim, len(ACTS))
         self.slot_head = nn.Linear(4 * h + len(ACTS), len(SLOTS))
         self.value_head = nn.Linear(4 * h, len(VALUES))
         # value mask per slot: the switch of layer 3
@@ -126,15 +132,21 @@ class HRNN(nn.Module):
         return out
 
     def forward(self, ids: torch.Tensor, grams: torch.Tensor, lengths: torch.Tensor,
-                slot: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+                slot: torch.Tensor | None = None, sent: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
         """Logits for act, slot and value. `slot` (teacher forcing: the slot type the gold act
-        takes) picks the value mask in training; at inference the predicted slot does."""
+        takes) picks the value mask in training; at inference the predicted slot does. `sent`
+        [B, sent_dim] is the sentence embedding the wide & deep act head needs (when sent_dim > 0)."""
         B, T = ids.shape
         g = self.grams(grams.view(B * T, -1)).view(B, T, -1)
         x = self.drop(self.word(ids) + g)
         mask = torch.arange(T).unsqueeze(0) < lengths.unsqueeze(1)
         utt_rep1 = self._run(self.rnn1, x, lengths)
-        act = self.act_head(self.drop(_pool(utt_rep1, mask)))
+        pooled1 = _pool(utt_rep1, mask)
+        if self.cfg.sent_dim:
+            if sent is None or sent.shape != (B, self.cfg.sent_dim):
+                raise ValueError(f"this HRNN needs sentence embeddings [B, {self.cfg.sent_dim}]")
+            pooled1 = torch.cat([pooled1, sent], dim=-1)
+        act = self.act_head(self.drop(pooled1))
         utt_rep2 = self._run(self.rnn2, self.drop(utt_rep1), lengths)
         slot_logits = self.slot_head(torch.cat([self.drop(_pool(utt_rep2, mask)),
                                                 act.softmax(-1).detach()], dim=-1))

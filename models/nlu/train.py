@@ -61,9 +61,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=FitConfig.seed)
     ap.add_argument("--epochs", type=int, default=FitConfig.epochs)
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--no-encoder", action="store_true",
+                    help="plain HRNN act head (no MiniLM sentence embedding: the wide & deep ablation)")
     args = ap.parse_args(argv or [])
     torch.set_num_threads(1)
-    fc = FitConfig(seed=args.seed, epochs=args.epochs)
+    fc = FitConfig(seed=args.seed, epochs=args.epochs, sentence_encoder=not args.no_encoder)
     grouped = load_grouped("train")
     train = [g.example for g in grouped]
     fit_part, cal_part = split_calibration(grouped)
@@ -89,17 +91,19 @@ def main(argv: list[str] | None = None) -> int:
             (staging / name).rename(target)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
-    from models.nlu.evaluate import evaluate_heldout  # after saving: evaluates what was written
-    metrics = evaluate_heldout(out)
+    from models.nlu.evaluate import evaluate_split  # after saving: evaluates what was written
+    metrics = evaluate_split("heldout", out)
+    dev_metrics = evaluate_split("dev", out)
     manifest = {
         "data_sha256": data_hash(), "seed": args.seed, "fit": asdict(fc), "hrnn": asdict(rnn.model.cfg),
         "vocab_size": len(rnn.tok.vocab), "train_examples": len(train), "calibration_examples": len(cal_part),
         "temperatures": asdict(cal), "train_seconds": timing, "heldout": metrics,
+        "dev": dev_metrics, "dev_examples": len(load_examples("dev")),
         "torch": torch.__version__, "files": {p.relative_to(out).as_posix(): p.stat().st_size
                                                for p in sorted(out.rglob("*")) if p.is_file() and p.name != "manifest.json"},
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True))
-    print(json.dumps({"heldout": metrics, "train_seconds": timing}, indent=2))
+    print(json.dumps({"heldout": metrics, "dev": dev_metrics, "train_seconds": timing}, indent=2))
     return 0
 
 
