@@ -191,11 +191,52 @@ def bench_tour(config: NavConfig, time_scale: float = 15.0, noise: float = 0.03)
             here = pair[1]
         print(f"  max estimate error per pair, cm  {stats(worst)}  max {max(worst):.1f}; "
               f"pairs over 10 cm: {sum(w > 10 for w in worst)}")
+        h = backend.health().details
         print(f"  control loop {nav.cycles / max(backend.time(), 1e-9):.1f} cycles per robot s "
-              f"(target {config.controller.frequency_hz:.0f})")
+              f"(target {config.controller.frequency_hz:.0f}); lockstep {config.controller.lockstep}: sim real-time "
+              f"factor {h['real_time_factor']} (asked {time_scale:g}), held {h['held_fraction']:.0%} of the wall time")
     finally:
         nav.shutdown()
         backend.shutdown()
+
+
+def _spin(stop) -> None:
+    while not stop.is_set():
+        pass
+
+
+def bench_lockstep(config: NavConfig, time_scale: float = 15.0, robot_s: float = 8.0) -> None:
+    """Control cycles per robot second with an idle navigator while two busy threads fight it and
+    the sim thread for the GIL: with lockstep the sim waits for the loop, without it the loop starves."""
+    import dataclasses
+    import threading
+
+    from server.backends.sim import SimBackend
+    from server.navigation.navigator import Navigator
+    start = Pose2D(LOCS["start"]["x"], LOCS["start"]["y"], LOCS["start"]["theta"])
+    for lockstep in (True, False):
+        cfg = dataclasses.replace(config, controller=dataclasses.replace(config.controller, lockstep=lockstep))
+        backend = SimBackend(ROOT / "data" / "maps" / "lab.yaml", start, time_scale=time_scale)
+        backend.start()
+        nav = Navigator(backend, backend.grid, cfg)
+        nav.start()
+        stop = threading.Event()
+        hogs = [threading.Thread(target=_spin, args=(stop,), daemon=True) for _ in range(2)]
+        try:
+            for h in hogs:
+                h.start()
+            t0, c0, w0 = backend.time(), nav.cycles, time.monotonic()
+            while backend.time() - t0 < robot_s and time.monotonic() - w0 < 60:
+                time.sleep(0.05)
+            rate = (nav.cycles - c0) / max(backend.time() - t0, 1e-9)
+            print(f"control loop under a GIL hog (2 busy threads), lockstep {lockstep}: {rate:.1f} cycles per robot s, "
+                  f"sim at {(backend.time() - t0) / (time.monotonic() - w0):.1f}x (asked {time_scale:g}x)")
+        finally:
+            stop.set()
+            for h in hogs:
+                h.join()
+            nav.shutdown()
+            backend.shutdown()
 
 
 def main() -> int:
@@ -204,6 +245,7 @@ def main() -> int:
     bench_costmaps(config)
     bench_localizer(config)
     bench_localizer_sim(config)
+    bench_lockstep(config)
     bench_tour(config)
     return 0
 

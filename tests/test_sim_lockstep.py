@@ -101,6 +101,7 @@ def test_sleepers_are_not_deadlocked_by_a_hold():
         th.start(); th.join(WAIT_WALL)
         assert not th.is_alive() and done and done[0] >= t0 + 0.5 - 1e-9
         assert sim.health()["details"]["hold_lease_expiries"] == 0   # not saved by the lease
+        sim.pace(None, key=th.ident)   # a finished thread's hold would otherwise live out its lease
 
         def between_steps() -> None:  # a hold between two steps stops the sim at the earlier one;
             t = sim.time()            # a sleep to just past that step must still return
@@ -113,6 +114,7 @@ def test_sleepers_are_not_deadlocked_by_a_hold():
         th.start(); th.join(WAIT_WALL)
         assert not th.is_alive() and len(done) == 2
         assert sim.health()["details"]["hold_lease_expiries"] == 0
+        sim.pace(None, key=th.ident)
         # another thread's sleep advances up to a live hold
         sim.pace(sim.time() + 0.4)
         t1 = sim.time()
