@@ -29,7 +29,11 @@ urgency: [now, "right now", hurry, asap, immediately, already, "come on", quick,
 imperative_verbs: [show, take, go, bring, lead, tell, move, turn, get, give, stop, come, walk, guide,
   drive, head, hurry, wait, find, explain, answer, let, list, help, follow, fix, check, look,
   read, do, stay, keep, back, step, put, make, describe, say, halt, roll, run, proceed, escort,
-  point, direct, continue, navigate]
+  point, direct, continue, navigate,
+  # motion and other bare commands visitors give the robot
+  spin, rotate, freeze, reverse, face, advance, shift, quit, leave, repeat, speak, talk, shut,
+  slow, speed, hand, send, open, play, sing, dance, pick, choose, skip, cross, enter, sit, stand,
+  pull, push, watch, listen, hop, scoot, wheel, swing, pivot, reroute]
 positive: [good, great, nice, excellent, wonderful, awesome, lovely, amazing, fantastic, glad,
   happy, helpful, perfect, best, better, brilliant, kind, fine, fair, interesting, pleasure,
   welcome, enjoy, love, like, correct, right, useful, impressive, superb, appreciate, well]
@@ -37,3 +41,14 @@ negative: [bad, wrong, terrible, awful, horrible, stupid, useless, idiot, dumb, 
   problem, problems, mistake, error, worse, worst, ridiculous, nonsense, lazy, slow, boring,
   rude, pathetic, crap, garbage, rubbish, poor, disagree, fail, failed, broken, vandalism,
   nothing, never, ugly, silly, shut, damn, hell]
+# Sarcastic thanks and praise: not gratitude but a put-down (scored like a demand).
+sarcasm: ["for nothing", "thanks a lot for nothing", "yeah right", "great job genius", "nice going",
+  "well done genius", "thanks for wasting my time", "wow thanks a lot", "real helpful", "so helpful not",
+  "big help", "not helpful at all", "what a help", "very funny", "oh great another", "some guide you are",
+  "genius"]
+# Blunt refusals and brush-offs (scenario.md: impolite like a demand); a soft "maybe not" or
+# "no thanks" is not one.
+dismissive: ["no way", "forget it", "whatever", "shut up", "go away", "leave me alone", "i don't care",
+  "i dont care", "who cares", "boring", "enough", "waste of time", "not again", "don't bother",
+  "dont bother", "get lost", "buzz off", "piss off", "don't care", "nobody asked", "not interested",
+  "give it a rest", "spare me", "zip it", "pointless", "no no no", "ugh no", "nah forget it"]

@@ -18,7 +18,12 @@ from models.politeness.text import clean, sentences, tokenize
 
 LEXICON = Path(__file__).resolve().parents[2] / "data" / "politeness" / "lexicon.yaml"
 FILLERS = {"um", "uh", "erm", "er", "ok", "okay", "so", "well", "oh", "hey", "hi", "hello", "yo",
-           "robot", "pepper", ",", "right", "alright", "now"}
+           "robot", "pepper", ",", "right", "alright", "now",
+           # answer words before a command: "yes, take me there", "no, just go back"
+           "yes", "yeah", "yep", "yup", "no", "nah", "nope", "just"}
+APOLOGY_OPENERS = (("excuse", "me"), ("sorry",), ("pardon", "me"), ("pardon",), ("sorry", "to", "bother", "you"))
+MODAL_START = {"can", "could", "will", "would", "may", "might", "do", "does", "is", "are", "what", "where",
+               "how", "which", "who", "when", "why"}
 
 NAMES: tuple[str, ...] = (
     # Danescu et al. 2013
@@ -89,6 +94,28 @@ def _has_bigram(tokens: list[str], first: set[str], second: set[str]) -> bool:
     return any(a in first and b in second for a, b in zip(tokens, tokens[1:]))
 
 
+def _apology_opener(sents: list[list[str]]) -> bool:
+    """A sentence that opens with "excuse me" / "sorry" / "pardon me" and goes on to a request or
+    question ("Excuse me, where is the shop?"): the scenario's polite softener. A bare "sorry?"
+    or "pardon?" (asking to repeat) is not one: at least two more words must follow."""
+    for i, s in enumerate(sents):
+        words = [t for t in s if t.isalpha() or t == "'"]
+        for op in APOLOGY_OPENERS:
+            if tuple(words[: len(op)]) == op:
+                rest = words[len(op):] + [t for later in sents[i + 1:] for t in later if t.isalpha()]
+                if len(rest) >= 2:
+                    return True
+    return False
+
+
+def _please_in_question(toks: list[str], sents: list[list[str]]) -> bool:
+    """please inside a question ("can you take me there please?", "where is the shop please"):
+    polite by scenario.md, unlike please + bare imperative."""
+    if "please" not in toks:
+        return False
+    return "?" in toks or any(_content_start(s) in MODAL_START for s in sents)
+
+
 def features(text: object) -> dict[str, float]:
     """Every strategy of NAMES as 0/1 for one utterance (any input, never raises)."""
     raw = clean(text)
@@ -98,14 +125,18 @@ def features(text: object) -> dict[str, float]:
     starts = {_content_start(s) for s in sents}
     you = {"you", "u", "ya", "your", "ur"}
     lex = _lexicon()
-    polite_opener = _has(toks, "deferential_phrase") or _has_bigram(toks, {"could", "would"}, you)
+    sarcasm = _has(toks, "sarcasm")
+    deferential = not sarcasm and (_has(toks, "deferential_phrase") or _apology_opener(sents)
+                                   or _please_in_question(toks, sents))
+    polite_opener = deferential or _has_bigram(toks, {"could", "would"}, you)
     imperative = bool(starts & lex.words["imperative_verbs"]) and not polite_opener
     f = {
-        "gratitude": _has(toks, "gratitude"),
-        "deference": _starts(sents, lex.words["deference"]),
+        # sarcasm ("thanks for nothing", "great job genius") is not gratitude but a put-down
+        "gratitude": _has(toks, "gratitude") and not sarcasm,
+        "deference": _starts(sents, lex.words["deference"]) and not sarcasm,
         "greeting": _has(toks[:3], "greeting"),
-        "has_positive": _has(toks, "positive"),
-        "has_negative": _has(toks, "negative"),
+        "has_positive": _has(toks, "positive") and not sarcasm,
+        "has_negative": _has(toks, "negative") or sarcasm,
         "apologizing": _has(toks, "apologizing"),
         "please": "please" in toks or "pls" in toks or "plz" in toks or "plase" in toks,
         "please_start": bool({"please", "pls", "plz"} & starts),
@@ -121,10 +152,10 @@ def features(text: object) -> dict[str, float]:
         "second_person_start": bool(you & set(first)),
         "hedges": _has(toks, "hedges"),
         "factuality": _has(toks, "factuality"),
-        "deferential_phrase": _has(toks, "deferential_phrase"),
+        "deferential_phrase": deferential,
         "wish": _has(toks, "wish"),
         "bare_imperative": imperative,
-        "demand": _has(toks, "demand"),
+        "demand": _has(toks, "demand") or _has(toks, "dismissive") or sarcasm,
         "urgency": _has(toks, "urgency"),
         "exclamation": "!" in toks,
         "shouting": bool(re.search(r"\b[A-Z]{3,}\b", raw)) or "!!" in raw,

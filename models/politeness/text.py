@@ -10,6 +10,17 @@ import unicodedata
 MAX_CHARS = 2000  # longer input is cut: a spoken request is never this long
 _TOKEN = re.compile(r"<url>|[a-z]+(?:'[a-z]+)?|[0-9]+|[?!.,;:]|[^\sa-z0-9]")
 _SENT_SPLIT = re.compile(r"(?<=[.!?])\s+|\n+")
+# Text-speak as visitors type it, mapped to the full words so that n-grams, strategies and the
+# RNN treat "can u ... pls" like "can you ... please" (only unambiguous forms: "r", "ya", "id"
+# are real words or too ambiguous to map).
+TEXT_SPEAK: dict[str, tuple[str, ...]] = {
+    "u": ("you",), "ur": ("your",), "yu": ("you",),
+    "pls": ("please",), "plz": ("please",), "plez": ("please",), "plse": ("please",),
+    "pleas": ("please",), "plss": ("please",), "pleeease": ("please",), "pleease": ("please",),
+    "thx": ("thanks",), "thanx": ("thanks",), "thnx": ("thanks",), "tnx": ("thanks",),
+    "thks": ("thanks",), "ty": ("thank", "you"), "tyvm": ("thank", "you"), "thankyou": ("thank", "you"),
+    "thanku": ("thank", "you"), "plzz": ("please",),
+}
 
 
 def clean(text: object) -> str:
@@ -25,9 +36,15 @@ def clean(text: object) -> str:
 
 
 def tokenize(text: object) -> list[str]:
-    """Lower-case word tokens; punctuation kept (it carries politeness: '?' vs '!')."""
-    toks = _TOKEN.findall(clean(text).lower())
-    return [t if t.isascii() else "<sym>" for t in toks]
+    """Lower-case word tokens, text-speak spelt out (TEXT_SPEAK); punctuation kept (it carries
+    politeness: '?' vs '!')."""
+    out: list[str] = []
+    for t in _TOKEN.findall(clean(text).lower()):
+        if not t.isascii():
+            out.append("<sym>")
+        else:
+            out.extend(TEXT_SPEAK.get(t, (t,)))
+    return out
 
 
 def sentences(text: object) -> list[list[str]]:
