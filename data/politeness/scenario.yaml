@@ -69,6 +69,36 @@ examples:
     - do you mind showing me the clinic
     - sorry to be a pain but could you show me the store
     - Would you mind going back a little?
+    # revision 3: polite questions without could/would (apology opener, please/pls inside a
+    # question, text-speak), thanks-bearing short answers; our own phrasings
+    - excuse me, which way to the shop
+    - Excuse me, is the clinic on this floor?
+    - excuse me um where do i find healthcare
+    - sorry, which way is the education area?
+    - Sorry to interrupt, how do I get to retail?
+    - pardon me, where would the travel desk be?
+    - excuse me is there a toilet near here
+    - sorry um do you know where tourism is
+    - where is the clinic please?
+    - what is there to see please
+    - can you show me the shop pls
+    - can u take me 2 retail plz
+    - will you walk me to education please?
+    - can you tell me where healthcare is please
+    - hey can u show me around pls thx
+    - Is there any chance you could show me the shop?
+    - any chance u could take me to tourism
+    - thx so much robot
+    - ty, that was great
+    - cheers for that, really helpful
+    - ok thank u
+    - yeah sure, thanks
+    - yes pls, thx
+    - sounds good, thank you!
+    - no thank u, i'm fine
+    - thanks anyway, bye
+    - Thank you, have a nice day!
+    - many thanks for the tour
   0:
     - Can you show me the education department?
     - Can you take me to the shop?
@@ -146,6 +176,44 @@ examples:
     - Bye then!
     - ok see you
     - I'm off, bye.
+    # revision 3: chit-chat and plain wh-questions, greetings, answers (neutral, not impolite)
+    - what's your name
+    - how old r you
+    - who built you
+    - are you a real robot?
+    - what's the weather like outside
+    - do you like music
+    - what time is it
+    - which one is the biggest department
+    - anything else worth seeing here
+    - so what do you do here
+    - um what is this room for
+    - which departments r there
+    - what do u have here
+    - how long does the tour take?
+    - is the shop open today
+    - hey
+    - hiya
+    - sup
+    - evening pepper
+    - good morning
+    - cya
+    - see ya later
+    - bye bye
+    - k
+    - ok cool
+    - yes ok
+    - nah not really
+    - no not that one
+    - not sure
+    - perhaps some other day
+    - hmm I'm not sure, maybe later
+    - i guess so
+    - i'd like to go to retail
+    - i wanna see the clinic
+    - we'd like to see tourism
+    - hold on a sec
+    - wait a second
   -1:
     - Show me the education department.
     - Take me to the shop.
@@ -190,3 +258,38 @@ examples:
     - back up
     - keep walking
     - Go straight ahead.
+    # revision 3: short bare motion commands, blunt refusals, sarcasm, demands
+    - spin around
+    - rotate clockwise
+    - turn around
+    - face me
+    - reverse
+    - go left
+    - move a bit forward
+    - step aside
+    - scoot over
+    - back off
+    - yeah just go to the shop
+    - no, take me to retail instead
+    - just move
+    - forget it
+    - whatever, i don't care
+    - no way, not that
+    - ugh no, that's boring
+    - enough already
+    - shut up robot
+    - go away
+    - leave me alone
+    - this is a waste of time
+    - thanks for nothing robot
+    - well thanks a lot for nothing
+    - great job genius, wrong way again
+    - yeah right, like you know the way
+    - oh very helpful, not
+    - tell me the opening hours
+    - give me the map
+    - explain this place to me
+    - say it again
+    - STOP RIGHT THERE
+    - hurry it up
+    - u need to take me to the clinic
