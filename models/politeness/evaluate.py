@@ -7,8 +7,8 @@
    Pearson r of the DoP with the normalized score on the held-out folds. Same folds for every row.
 2. The shipped checkpoint on the held-out scenario split and on the blind natural dev set
    (data/nlu/dev_natural.yaml): 3-class accuracy and confusion matrix. Neither chose anything.
-The linear baselines always run on every fold; the neural models on --rnn-folds of them (3 by
-default; each fold trains two RNNs and a head: ~3 minutes per fold on a free core)."""
+The linear models always run on every fold; the neural models on --rnn-folds of them (1 by
+default; each fold trains two RNNs and a head: ~3 minutes on a free core, 5-6 on the shared one)."""
 from __future__ import annotations
 
 import argparse
@@ -38,8 +38,8 @@ def parse(argv: list[str]) -> argparse.Namespace:
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--corpus", default=None, help="wikipedia.annotated.csv (default as in train)")
     ap.add_argument("--folds", type=int, default=10)
-    ap.add_argument("--rnn-folds", type=int, default=3, help="neural models on the first N folds (default 3, "
-                    "a bounded `make eval`; 10 for the published figures)")
+    ap.add_argument("--rnn-folds", type=int, default=1, help="neural models on the first N folds (default 1, "
+                    "a bounded `make eval` of ~8 min; 3 for the figures in docs/politeness.md, 10 for the full run)")
     ap.add_argument("--no-neural", action="store_true", help="linear baselines only (seconds)")
     ap.add_argument("--workers", type=int, default=2, help="folds in parallel processes (1 thread each)")
     ap.add_argument("--subset", type=int, default=None, help="use N corpus requests (smoke runs)")
