@@ -31,10 +31,27 @@ def test_binary_protocol_is_quartiles(shared_data: Path) -> None:
 def test_cross_validation_runs_and_beats_chance(small_corpus: list[corpus.Request]) -> None:
     scen = scenario.own_examples()
     setup = cv.CVSetup(small_corpus, scen, k=3, pre=FitConfig(epochs=2), fine=FitConfig(epochs=1), max_scenario=100)
-    res = cv.cross_validate(setup, [0])
+    setup.alpha, setup.corpus_weight = 0.25, 0.3
+    raw: dict = {}
+    res = cv.cross_validate(setup, [0], raw=raw)
     assert set(res) == set(cv.LINEAR) | set(cv.MINILM) | set(cv.NEURAL)
     for r in res.values():
         assert 0.0 <= r["accuracy"] <= 1.0 and -1.0 <= r["pearson"] <= 1.0 and r["folds"] == 1
+    # the "shipped scorer" row is the shipped formula: clip((1-c)(w RNN + (1-w) head) + c tanh(corpus/2)),
+    # then the urgency guard (min with the same text without its urgency markers)
+    f = corpus.folds(len(small_corpus), 3, 0)
+    te = [i for i in range(len(small_corpus)) if f[i] == 0]
+    r0 = raw[0]
+    def mix(r, h, m):
+        return np.clip(0.7 * (0.25 * r + 0.75 * h) + 0.3 * np.tanh(m / 2), -1, 1)
+    want = mix(r0["rnn_strategies_finetuned"][1], r0["head"][1], r0["minilm_lr"][1])
+    pl = mix(r0["_plain"]["rnn_strategies_finetuned"], r0["_plain"]["head"], r0["_plain"]["minilm_lr"])
+    pos = {int(i): j for j, i in enumerate(setup.plain_ix)}
+    for j, i in enumerate(te):
+        if i in pos:
+            want[j] = min(want[j], pl[pos[i]])
+    assert np.allclose(r0["blend"][1], want)
+    assert any(i in pos for i in te)  # the guard had something to do
     # strategies alone carry real signal on the corpus (Danescu et al. 2013): far above a coin
     assert res["bow_strategies_lr"]["accuracy"] > 0.6
     assert res["strategies_lr"]["pearson"] > 0.2
@@ -117,3 +134,48 @@ def test_shipped_manifest_says_where_thresholds_were_chosen() -> None:
     m = checkpoint.load().manifest
     assert "own hand-written" in m["thresholds"]["chosen_on"] and "not the held-out" in m["thresholds"]["chosen_on"]
     assert m["data"]["scenario_sha256"] and "dev_3class_accuracy" in m["metrics"]
+
+
+def test_corpus_model_arrays_reproduce_sklearn(small_corpus: list[corpus.Request]) -> None:
+    texts = [r.text for r in small_corpus]
+    lab = corpus.binary_labels(np.array([r.score for r in small_corpus]))
+    b = np.where(lab >= 0)[0]
+    tr, te = b[: len(b) * 2 // 3], b[len(b) * 2 // 3 :]
+    s, e = strategies.matrix(texts), embeddings.encode(texts)
+    p = corpus_model.Params(1.0, 1.5, 0.5)
+    _, want = corpus_model._fit_predict(p, [texts[i] for i in tr], lab[tr], s[tr], e[tr],
+                                        [texts[i] for i in te], s[te], e[te])
+    m = corpus_model.CorpusModel.fit([texts[i] for i in tr], lab[tr], s[tr], e[tr], p)
+    m = corpus_model.CorpusModel.from_state(m.to_state())
+    got = m.decision([texts[i] for i in te], s[te], e[te])
+    assert np.allclose(got, want, atol=1e-4)
+    assert np.allclose(m.dop([texts[i] for i in te], e[te]), 2 / (1 + np.exp(-want)) - 1, atol=1e-4)
+
+
+def test_checkpoint_with_a_corpus_model_round_trips(small_corpus: list[corpus.Request], tmp_path: Path) -> None:
+    base = checkpoint.load()
+    texts = [r.text for r in small_corpus]
+    lab = corpus.binary_labels(np.array([r.score for r in small_corpus]))
+    b = np.where(lab >= 0)[0]
+    bt = [texts[i] for i in b]
+    m = corpus_model.CorpusModel.fit(bt, lab[b], strategies.matrix(bt), embeddings.encode(bt), corpus_model.Params())
+    manifest = {**base.manifest, "corpus_weight": 0.3}
+    checkpoint.save(base.rnn, base.vocab, base.head, manifest, tmp_path, corpus_model=m)
+    pred = checkpoint.load(tmp_path)
+    assert pred.corpus is not None and pred.corpus_weight == 0.3
+    probe = ["could you please show me the shop", "show me the shop now", "where is the lab"]
+    d = pred.raw_dop(probe)
+    assert d.shape == (3,) and np.all(np.abs(d) <= 1)
+    assert np.allclose(d, np.clip(0.7 * base.raw_dop(probe) + 0.3 * m.dop(probe), -1, 1), atol=2e-3)  # fp16 arrays
+
+
+def test_dev_choice_keeps_a_useless_corpus_part_out() -> None:
+    """A corpus part that carries nothing (a constant) never wins: ties go to less corpus weight."""
+    train_ex, _ = scenario.train_examples()
+    own, rest = dev.split(train_ex)
+    rng = np.random.default_rng(0)
+    sub = [own[i] for i in sorted(rng.choice(len(own), 60, replace=False))]
+    noise = {e.text: 0.0 for e in sub}
+    choice = dev.choose([], sub + rest[:300], lambda t: np.array([0.8 * e.label for e in sub])[: len(t)],
+                        scales=(0.0,), progress=False, corpus_dop=lambda t: np.array([noise[x] for x in t]))
+    assert choice.corpus_weight == 0.0

@@ -12,6 +12,7 @@ import numpy as np
 import torch
 
 from models.politeness import strategies
+from models.politeness.corpus_model import CorpusModel
 from models.politeness.head import LinearHead
 from models.politeness.rnn import PolitenessRNN, RNNConfig, Vocab, predict
 
@@ -36,13 +37,16 @@ class Thresholds:
 
 @dataclass
 class Predictor:
-    """DoP = w * RNN + (1 - w) * head (w = `rnn_weight`; w = 1 is the RNN alone)."""
+    """DoP = (1 - c) * (w * RNN + (1 - w) * head) + c * corpus model (w = `rnn_weight`, w = 1 is
+    the RNN alone; c = `corpus_weight`, 0 or no corpus model: the two-part blend)."""
     rnn: PolitenessRNN
     vocab: Vocab
     head: LinearHead | None
     rnn_weight: float
     thresholds: Thresholds
     manifest: dict
+    corpus: CorpusModel | None = None
+    corpus_weight: float = 0.0
 
     def rnn_dop(self, texts: list[str]) -> np.ndarray:
         return np.asarray(predict(self.rnn, self.vocab, texts), dtype=np.float64)
@@ -50,11 +54,17 @@ class Predictor:
     def head_dop(self, texts: list[str]) -> np.ndarray:
         return self.head.dop(texts).astype(np.float64) if self.head else self.rnn_dop(texts)
 
+    def corpus_dop(self, texts: list[str]) -> np.ndarray:
+        return self.corpus.dop(texts).astype(np.float64) if self.corpus else np.zeros(len(texts))
+
     def raw_dop(self, texts: list[str]) -> np.ndarray:
         w = self.rnn_weight if self.head else 1.0
         d = w * self.rnn_dop(texts) if w > 0 else np.zeros(len(texts))
         if w < 1:
             d = d + (1 - w) * self.head_dop(texts)
+        c = self.corpus_weight if self.corpus else 0.0
+        if c > 0:
+            d = (1 - c) * d + c * self.corpus_dop(texts)
         return np.clip(d, -1.0, 1.0)
 
     def dop(self, texts: list[str]) -> np.ndarray:
@@ -75,7 +85,7 @@ def _half(t: torch.Tensor) -> torch.Tensor:
 
 
 def save(model: PolitenessRNN, vocab: Vocab, head: LinearHead | None, manifest: dict,
-         directory: Path = CKPT_DIR) -> Path:
+         directory: Path = CKPT_DIR, corpus_model: CorpusModel | None = None) -> Path:
     directory.mkdir(parents=True, exist_ok=True)
     # fp16 halves the file; inference runs in fp32 (the rounding is far below the class margins)
     blob = {"config": dataclasses.asdict(model.cfg), "vocab": vocab.itos,
@@ -84,6 +94,11 @@ def save(model: PolitenessRNN, vocab: Vocab, head: LinearHead | None, manifest: 
         s = head.to_state()
         blob["head"] = {"words": s["words"], "n_max": s["n_max"], "emb_scale": s["emb_scale"],
                         **{k: _half(torch.tensor(s[k])) for k in ("idf", "coef", "intercept")}}
+    if corpus_model is not None:
+        c = corpus_model.to_state()
+        blob["corpus_model"] = {"words": c["words"], "intercept": c["intercept"], "C": c["C"],
+                                "emb_scale": c["emb_scale"], "strat_scale": c["strat_scale"],
+                                **{k: _half(torch.tensor(c[k])) for k in ("idf", "coef")}}
     torch.save(blob, directory / "model.pt")
     (directory / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     return directory / "model.pt"
@@ -99,9 +114,13 @@ def load(directory: Path = CKPT_DIR) -> Predictor:
         h = blob["head"]
         head = LinearHead.from_state({"words": h["words"], "n_max": h["n_max"], "emb_scale": h.get("emb_scale", 0.0),
                                       **{k: h[k].float().numpy() for k in ("idf", "coef", "intercept")}})
+    cm = None
+    if "corpus_model" in blob:
+        c = blob["corpus_model"]
+        cm = CorpusModel.from_state({**c, **{k: c[k].float().numpy() for k in ("idf", "coef")}})
     manifest = json.loads((directory / "manifest.json").read_text())
     return Predictor(model, Vocab(list(blob["vocab"])), head, float(manifest.get("rnn_weight", 1.0)),
-                     thresholds_of(manifest), manifest)
+                     thresholds_of(manifest), manifest, cm, float(manifest.get("corpus_weight", 0.0)))
 
 
 def thresholds_of(manifest: dict) -> Thresholds:

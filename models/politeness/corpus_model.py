@@ -66,3 +66,66 @@ def fit_predict_tuned(tr_texts: list[str], y: np.ndarray, s_tr: np.ndarray, e_tr
     p, _ = select(tr_texts, y, s_tr, e_tr, seed)
     d_tr, d_te = _fit_predict(p, tr_texts, y, s_tr, e_tr, te_texts, s_te, e_te)
     return d_tr, d_te, p
+
+
+@dataclass
+class CorpusModel:
+    """The corpus model fitted on every binary item of the corpus, as arrays (no pickle), so the
+    shipped scorer can use it: DoP = 2 P(polite) - 1 = tanh(decision / 2). Features as in
+    _fit_predict: l2-normalised tf-idf unigrams (min_df 2) | strategies x strat_scale | MiniLM x emb_scale."""
+    vocab: dict[str, int]
+    idf: np.ndarray        # (V,)
+    coef: np.ndarray       # (V + n_strategies + DIM,)
+    intercept: float
+    params: Params
+
+    @classmethod
+    def fit(cls, texts: list[str], y: np.ndarray, s: np.ndarray, e: np.ndarray, params: Params) -> "CorpusModel":
+        vec = TfidfVectorizer(tokenizer=tokenize, lowercase=False, token_pattern=None, min_df=2)
+        x = hstack([vec.fit_transform(texts), csr_matrix(s * params.strat_scale), csr_matrix(e * params.emb_scale)]).tocsr()
+        with threadpool_limits(1):
+            lr = LogisticRegression(C=params.C, max_iter=3000).fit(x, y)
+        return cls({k: int(v) for k, v in vec.vocabulary_.items()}, vec.idf_.astype(np.float32),
+                   lr.coef_[0].astype(np.float32), float(lr.intercept_[0]), params)
+
+    @classmethod
+    def fit_tuned(cls, texts: list[str], y: np.ndarray, s: np.ndarray, e: np.ndarray,
+                  seed: int = 0) -> tuple["CorpusModel", float]:
+        """Inner-CV selection (as in the evaluation), then the fit on all the items."""
+        p, inner = select(texts, y, s, e, seed)
+        return cls.fit(texts, y, s, e, p), inner
+
+    def decision(self, texts: list[str], s: np.ndarray, e: np.ndarray) -> np.ndarray:
+        rows, cols, vals = [], [], []
+        for r, text in enumerate(texts):
+            counts: dict[int, int] = {}
+            for tok in tokenize(text):
+                j = self.vocab.get(tok)
+                if j is not None:
+                    counts[j] = counts.get(j, 0) + 1
+            if counts:
+                js = np.fromiter(counts, dtype=np.int64)
+                v = np.fromiter(counts.values(), dtype=np.float32) * self.idf[js]
+                rows.extend([r] * len(js))
+                cols.extend(js.tolist())
+                vals.extend((v / np.linalg.norm(v)).tolist())
+        tf = csr_matrix((vals, (rows, cols)), shape=(len(texts), len(self.idf)), dtype=np.float32)
+        x = hstack([tf, csr_matrix(s * self.params.strat_scale), csr_matrix(e * self.params.emb_scale)]).tocsr()
+        return np.asarray(x @ self.coef).ravel() + self.intercept
+
+    def dop(self, texts: list[str], emb: np.ndarray | None = None) -> np.ndarray:
+        from models import encoder
+        from models.politeness import strategies
+        e = encoder.encode(texts) if emb is None else emb
+        return np.tanh(self.decision(texts, strategies.matrix(texts), e) / 2.0)
+
+    def to_state(self) -> dict:
+        words = [w for w, _ in sorted(self.vocab.items(), key=lambda kv: kv[1])]
+        return {"words": words, "idf": self.idf, "coef": self.coef, "intercept": self.intercept,
+                "C": self.params.C, "emb_scale": self.params.emb_scale, "strat_scale": self.params.strat_scale}
+
+    @classmethod
+    def from_state(cls, st: dict) -> "CorpusModel":
+        return cls({w: i for i, w in enumerate(st["words"])}, np.asarray(st["idf"], dtype=np.float32),
+                   np.asarray(st["coef"], dtype=np.float32), float(st["intercept"]),
+                   Params(float(st["C"]), float(st["emb_scale"]), float(st["strat_scale"])))

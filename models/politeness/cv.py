@@ -18,7 +18,7 @@ from sklearn.feature_extraction.text import TfidfVectorizer
 from sklearn.linear_model import LogisticRegression
 from threadpoolctl import threadpool_limits
 
-from models.politeness import corpus_model, embeddings, pipeline, strategies
+from models.politeness import corpus_model, dev, embeddings, pipeline, strategies
 from models.politeness.corpus import Request, binary_labels, folds
 from models.politeness.head import LinearHead
 from models.politeness.scenario import Labelled
@@ -43,7 +43,11 @@ class CVSetup:
     minilm: bool = True         # the corpus model (BoW + strategies + MiniLM, inner-CV tuned)
     linear: bool = True         # the three linear baselines
     head_emb_scale: float = 0.0  # the shipped head's MiniLM block scale (from the manifest)
+    corpus_weight: float = 0.0   # the shipped scorer's corpus-model weight c (from the manifest)
     emb: np.ndarray | None = None  # MiniLM vectors of reqs (filled by cross_validate)
+    plain_ix: np.ndarray | None = None  # requests with urgency markers (the shipped guard)...
+    plain_texts: list[str] | None = None  # ... the same without them
+    plain_emb: np.ndarray | None = None   # ... and their MiniLM vectors
 
 
 def _linear(kind: str, tr_texts: list[str], tr_y: np.ndarray, te_texts: list[str]) -> tuple[np.ndarray, np.ndarray]:
@@ -79,17 +83,28 @@ def run_fold(fold: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     texts = [r.text for r in s.reqs]
     tr_texts, te_texts, trb_texts = [texts[i] for i in tr], [texts[i] for i in te], [texts[i] for i in trb]
     out = {k: _linear(k, trb_texts, lab[trb], te_texts) for k in LINEAR} if s.linear else {}
+    pl_texts = s.plain_texts or []
     if s.minilm or s.neural:
         strat = strategies.matrix(texts)
+        n_te = len(te)
+        if s.neural and pl_texts:  # the corpus model also scores the urgency-free texts (offline blends)
+            s_te, e_te = np.vstack([strat[te], strategies.matrix(pl_texts)]), np.vstack([s.emb[te], s.plain_emb])
+        else:
+            s_te, e_te = strat[te], s.emb[te]
         d_tr, d_te, _ = corpus_model.fit_predict_tuned(trb_texts, lab[trb], strat[trb], s.emb[trb],
-                                                       te_texts, strat[te], s.emb[te], seed=s.seed + fold)
-        out["minilm_lr"] = (d_tr, d_te)
+                                                       te_texts + (pl_texts if s.neural else []), s_te, e_te,
+                                                       seed=s.seed + fold)
+        out["minilm_lr"] = (d_tr, d_te[:n_te])
+        minilm_plain = d_te[n_te:]
     if not s.neural:
         return out
     train_reqs = [s.reqs[i] for i in tr]
     plain = pipeline.build(train_reqs, [], seed=s.seed + fold, use_strategies=False, pre=s.pre, progress=False)
     out["rnn"] = _dops(plain.model, plain.vocab, trb_texts, te_texts)
-    wide = pipeline.build(train_reqs, s.scen, seed=s.seed + fold, pre=s.pre, fine=s.fine, progress=False,
+    # as train.py: the RNN is fine-tuned on the NLU train split only (the own examples are dev data);
+    # the head is fitted on all the scenario training data with the manifest's MiniLM scale
+    _, nlu_train = dev.split(s.scen)
+    wide = pipeline.build(train_reqs, nlu_train, seed=s.seed + fold, pre=s.pre, fine=s.fine, progress=False,
                           max_scenario=s.max_scenario)
     out["rnn_strategies"] = _dops(wide.pretrained, wide.vocab, trb_texts, te_texts)
     out["rnn_strategies_finetuned"] = _dops(wide.model, wide.vocab, trb_texts, te_texts)
@@ -97,8 +112,28 @@ def run_fold(fold: int) -> dict[str, tuple[np.ndarray, np.ndarray]]:
     head = pipeline.fit_head(train_reqs, s.scen, emb_scale=s.head_emb_scale)
     out["head"] = (head.dop(trb_texts, s.emb[trb] if head.emb_scale else None),
                    head.dop(te_texts, s.emb[te] if head.emb_scale else None))
-    for name, a in (("blend", s.alpha), ("blend_half", 0.5)):
-        out[name] = tuple(a * r + (1 - a) * h for r, h in zip(out["rnn_strategies_finetuned"], out["head"]))
+    rnn_pl = pipeline.dops(wide.model, wide.vocab, pl_texts) if pl_texts else np.zeros(0)
+    head_pl = head.dop(pl_texts, s.plain_emb if head.emb_scale else None) if pl_texts else np.zeros(0)
+    raw = {"rnn_strategies_finetuned": rnn_pl, "head": head_pl, "minilm_lr": minilm_plain}
+    out["blend_half"] = tuple(0.5 * r + 0.5 * h for r, h in zip(out["rnn_strategies_finetuned"], out["head"]))
+    # the shipped scorer exactly: clip((1 - c) * (w * RNN + (1 - w) * head) + c * corpus model),
+    # the corpus model's DoP being 2 P(polite) - 1 = tanh(decision / 2); then the urgency guard
+    a, c = s.alpha, s.corpus_weight
+    pos = {int(i): j for j, i in enumerate(s.plain_ix if s.plain_ix is not None else [])}
+
+    def shipped(r: np.ndarray, h: np.ndarray, m: np.ndarray) -> np.ndarray:
+        return np.clip((1 - c) * (a * r + (1 - a) * h) + c * np.tanh(m / 2.0), -1.0, 1.0)
+
+    shipped_pl = shipped(rnn_pl, head_pl, minilm_plain)
+    blend = []
+    for idx, r, h, m in zip((trb, te), out["rnn_strategies_finetuned"], out["head"], out["minilm_lr"]):
+        d = shipped(r, h, m)
+        for j, i in enumerate(idx):
+            if i in pos:
+                d[j] = min(d[j], shipped_pl[pos[i]])
+        blend.append(d)
+    out["blend"] = tuple(blend)
+    out["_plain"] = raw  # not a model row: the components on the urgency-free texts
     return out
 
 
@@ -117,12 +152,19 @@ def _dops(model, vocab, trb_texts: list[str], te_texts: list[str]) -> tuple[np.n
 
 
 def cross_validate(setup: CVSetup, folds_to_run: list[int] | None = None, workers: int = 1,
-                   progress=None) -> dict[str, dict[str, float]]:
-    """{model: {"accuracy", "accuracy_std", "pearson"}} over the folds run."""
+                   progress=None, raw: dict | None = None) -> dict[str, dict[str, float]]:
+    """{model: {"accuracy", "accuracy_std", "pearson"}} over the folds run. `raw`, if given, is
+    filled with the per-fold DoPs: raw[fold] = {model: (train binary items, test items), "_plain": ...}."""
     global _SETUP
     if setup.emb is None and (setup.minilm or setup.neural):
         setup.emb = embeddings.encode([r.text for r in setup.reqs], progress=progress is not None,
                                       desc="corpus MiniLM embeddings")
+    if setup.neural and setup.plain_ix is None:
+        plain = [strategies.without_urgency(r.text) for r in setup.reqs]
+        setup.plain_ix = np.array([i for i, p in enumerate(plain) if p is not None], dtype=np.int64)
+        setup.plain_texts = [plain[i] for i in setup.plain_ix]
+        setup.plain_emb = (embeddings.encode(setup.plain_texts) if setup.plain_texts
+                           else np.zeros((0, setup.emb.shape[1]), dtype=np.float32))
     _SETUP = setup
     ids = list(range(setup.k)) if folds_to_run is None else folds_to_run
     if workers > 1:
@@ -133,8 +175,10 @@ def cross_validate(setup: CVSetup, folds_to_run: list[int] | None = None, worker
     scores = np.array([r.score for r in setup.reqs])
     lab = binary_labels(scores)
     f = folds(len(setup.reqs), setup.k, setup.seed)
+    if raw is not None:
+        raw.update(dict(zip(ids, results)))
     summary: dict[str, dict[str, float]] = {}
-    for name in results[0]:
+    for name in (n for n in results[0] if not n.startswith("_")):
         accs, all_d, all_s = [], [], []
         for fold, res in zip(ids, results):
             tr_d, te_d = res[name]

@@ -3,7 +3,9 @@
 1. The corpus's binary protocol (top vs bottom quartile), k-fold cross-validation: accuracy of
    the bag-of-words and strategies baselines, the paper's RNN, the RNN with strategies before and
    after fine-tuning on the scenario (forgetting), the corpus model (BoW + strategies + MiniLM,
-   inner-CV tuned), the RNN + corpus-model ensemble, the linear head and the shipped blend;
+   inner-CV tuned), the RNN + corpus-model ensemble, the linear head and the shipped scorer with
+   the manifest's settings exactly (RNN weight, head MiniLM scale, corpus-model weight, clip,
+   urgency guard; the RNN fine-tuned on the NLU train split only, as in train.py);
    Pearson r of the DoP with the normalized score on the held-out folds. Same folds for every row.
 2. The shipped checkpoint on the held-out scenario split and on the blind natural dev set
    (data/nlu/dev_natural.yaml): 3-class accuracy and confusion matrix. Neither chose anything.
@@ -30,7 +32,7 @@ NAMES = {"bow_lr": "bag-of-words LR", "strategies_lr": "strategies LR", "bow_str
          "rnn_strategies_finetuned": "  ... after scenario fine-tuning",
          "minilm_lr": "corpus model: BoW + strat. + MiniLM LR", "ensemble": "RNN+strat. & corpus model, averaged",
          "head": "linear head (shipped, 3-class, scen.+corpus)",
-         "blend": "shipped blend (manifest RNN weight)", "blend_half": "blend, RNN weight 0.5"}
+         "blend": "shipped scorer (manifest w/scale, guard)", "blend_half": "blend, RNN weight 0.5, no guard"}
 
 
 def parse(argv: list[str]) -> argparse.Namespace:
@@ -47,17 +49,24 @@ def parse(argv: list[str]) -> argparse.Namespace:
     ap.add_argument("--quick", action="store_true", help="tiny epochs (checks the code runs, not the figures)")
     ap.add_argument("--json", type=Path, default=None, help="also write the figures here")
     ap.add_argument("--checkpoint", type=Path, default=checkpoint.CKPT_DIR)
+    ap.add_argument("--corpus-weight", type=float, default=None, help="measure the shipped-scorer row with this "
+                    "corpus-model weight c instead of the manifest's (a what-if; the scenario figures stay the checkpoint's)")
+    ap.add_argument("--dump", type=Path, default=None, help="also save the neural folds' per-item DoPs "
+                    "(.npz: fold/model/{train,test}, fold/_plain/model, plain_ix) for offline blends")
     return ap.parse_args(argv)
 
 
 def corpus_figures(args: argparse.Namespace, reqs: list[corpus.Request]) -> dict:
     train_ex, _ = scenario.train_examples()
-    weight, scale = 0.5, pipeline.EMB_SCALE
+    weight, scale, cw = 0.5, pipeline.EMB_SCALE, 0.0
     if (args.checkpoint / "manifest.json").is_file():
         m = json.loads((args.checkpoint / "manifest.json").read_text())
         weight, scale = float(m.get("rnn_weight", weight)), float(m.get("head_emb_scale", scale))
+        cw = float(m.get("corpus_weight") or 0.0)
+    if args.corpus_weight is not None:
+        cw = args.corpus_weight
     setup = cv.CVSetup(reqs, train_ex, k=args.folds, neural=False, alpha=weight, head_emb_scale=scale,
-                       minilm=not args.no_minilm)
+                       corpus_weight=cw, minilm=not args.no_minilm)
     if args.quick:
         setup.pre, setup.fine, setup.max_scenario = FitConfig(epochs=1), FitConfig(epochs=1), 200
     t0 = time.perf_counter()
@@ -67,8 +76,21 @@ def corpus_figures(args: argparse.Namespace, reqs: list[corpus.Request]) -> dict
     if not args.no_neural:
         setup.neural, setup.linear = True, False
         n = min(args.rnn_folds or args.folds, args.folds)
-        out["neural"] = cv.cross_validate(setup, list(range(n)), workers=args.workers,
+        raw: dict = {}
+        out["neural"] = cv.cross_validate(setup, list(range(n)), workers=args.workers, raw=raw,
                                           progress=lambda it, total=n: tqdm(it, total=total, desc="CV folds"))
+        out["shipped_settings"] = {"rnn_weight": weight, "head_emb_scale": scale, "corpus_weight": cw}
+        print(f"shipped scorer row: RNN weight {weight}, head MiniLM scale {scale}, corpus-model weight {cw} "
+              "(from the manifest), clipped, urgency guard on", flush=True)
+        if args.dump:
+            arrs = {"plain_ix": setup.plain_ix}
+            for fold, res in raw.items():
+                for name, v in res.items():
+                    if name == "_plain":
+                        arrs.update({f"{fold}/_plain/{k}": np.asarray(x) for k, x in v.items()})
+                    else:
+                        arrs[f"{fold}/{name}/train"], arrs[f"{fold}/{name}/test"] = np.asarray(v[0]), np.asarray(v[1])
+            np.savez(args.dump, **arrs)
     return out
 
 
@@ -76,6 +98,8 @@ def print_corpus(fig: dict) -> None:
     print(f"\nStanford Politeness Corpus (Wikipedia), binary protocol; {ANCHORS}")
     print(f"{'model':40s} {'accuracy':>10s} {'± sd':>6s} {'Pearson r':>10s} {'folds':>6s}")
     rows = {**fig["linear"], **{k: v for k, v in fig.get("neural", {}).items() if k not in fig["linear"]}}
+    if "shipped_settings" in fig:
+        print(f"(shipped scorer row: {fig['shipped_settings']})")
     for key, r in rows.items():
         print(f"{NAMES.get(key, key):40s} {100 * r['accuracy']:9.1f}% {100 * r['accuracy_std']:5.1f} "
               f"{r['pearson']:10.3f} {r['folds']:6d}")
