@@ -7,7 +7,7 @@ read the variables at import time). Torch threads are capped (the machine is sha
 utterance is too small to gain from more). Repeated single utterances (the dialogue re-scores
 the same turn for NLU, politeness and logging) hit a small LRU cache.
 
-Stable API: DIM, encode, available, load, EncoderUnavailable."""
+Stable API: DIM, encode, encode_each, available, load, EncoderUnavailable."""
 from __future__ import annotations
 
 import os
@@ -16,7 +16,7 @@ from collections import OrderedDict
 
 import numpy as np
 
-__all__ = ["DIM", "MAX_CHARS", "EncoderUnavailable", "available", "load", "encode"]
+__all__ = ["DIM", "MAX_CHARS", "EncoderUnavailable", "available", "load", "encode", "encode_each"]
 
 DIM = 384
 MAX_CHARS = 2000  # the model reads 256 word pieces at most; longer text only costs tokenizing time
@@ -119,4 +119,30 @@ def encode(texts: list[object] | tuple[object, ...] | str) -> np.ndarray:
                     _CACHE[t] = v.copy()
                     while len(_CACHE) > CACHE_SIZE:
                         _CACHE.popitem(last=False)
+    return out
+
+
+def encode_each(texts: list[object] | tuple[object, ...]) -> np.ndarray:
+    """(n, DIM) float32, every text encoded ALONE (a batch of one: no padding) on ONE torch thread,
+    bypassing the LRU cache. A batch's padding and the thread count change the float rounding
+    (~1e-7) of a text's vector, so `encode` gives a text slightly different vectors in different
+    batches; here a vector depends on the text only (same machine and libraries), which is what
+    the training cache (models.politeness.embeddings) stores, so that a retrain does not depend
+    on which texts happened to be cached already. Same vectors as the dialogue's one-utterance
+    calls at the default POLINAV_ENCODER_THREADS=1. ~16 ms a text on this CPU."""
+    import torch
+    items = [_text(t) for t in texts]
+    out = np.zeros((len(items), DIM), dtype=np.float32)
+    if not items:
+        return out
+    model = load()
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        with torch.no_grad():
+            for i, t in enumerate(items):
+                e = model.encode([t], batch_size=1, convert_to_numpy=True, show_progress_bar=False)
+                out[i] = np.asarray(e, dtype=np.float32).reshape(DIM)
+    finally:
+        torch.set_num_threads(before)
     return out

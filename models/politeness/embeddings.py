@@ -4,7 +4,14 @@ Why: the corpus and the scenario data are ~12,000 texts, ~8 minutes of encoding 
 every training run and every CV fold needs them again. Vectors are keyed by the SHA-1 of the
 text (and the encoder's name), stored in append-only shards in $POLINAV_CACHE or
 ~/.cache/polinav/minilm, and written atomically (parallel CV workers each write their own shard).
-Inference (dialogue.politeness) does not use this: it encodes with models.encoder directly."""
+Inference (dialogue.politeness) does not use this: it encodes with models.encoder directly.
+
+Reproducibility: every text is encoded alone (models.encoder.encode_each: no batch padding, one
+thread), so its cached vector does not depend on which other texts were missing from the cache
+in the same call. Before (shards "v2-"), misses were encoded in batches, a text's vector
+differed by float noise (<= 3e-7) with its batch-mates, and a retrain's linear head depended on
+the cache's history (up to 0.16 in a weight, dev-table cells moved by one example). The "v3-"
+shards and the key's "/each" suffix keep those batched vectors out."""
 from __future__ import annotations
 
 import hashlib
@@ -16,7 +23,8 @@ import numpy as np
 
 from models import encoder
 
-NAME = "all-MiniLM-L6-v2@gt-0.1.0"
+NAME = "all-MiniLM-L6-v2@gt-0.1.0/each"  # "/each": encoded alone (see above)
+PREFIX = "v3-"  # shard names; "v2-" shards held batch-dependent vectors and are ignored
 
 
 def cache_dir() -> Path:
@@ -36,7 +44,7 @@ _LOADED: set[str] = set()
 def _load_shards(d: Path) -> None:
     if not d.is_dir():
         return
-    for p in sorted(d.glob("v2-*.npz")):
+    for p in sorted(d.glob(f"{PREFIX}*.npz")):
         if p.name in _LOADED:
             continue
         try:
@@ -62,9 +70,9 @@ def encode(texts: list[str], progress: bool = False, desc: str = "MiniLM embeddi
             chunks = tqdm(chunks, desc=f"{desc} ({len(miss)} new, cached in {d})", unit="x256")
         d.mkdir(parents=True, exist_ok=True)
         for chunk in chunks:
-            vecs = encoder.encode(chunk)
+            vecs = encoder.encode_each(chunk)  # canonical: alone, not in a batch
             ks = np.array([_key(t) for t in chunk], dtype="S40")
-            name = f"v2-{uuid.uuid4().hex}.npz"
+            name = f"{PREFIX}{uuid.uuid4().hex}.npz"
             tmp = d / f".tmp-{name}"
             with open(tmp, "wb") as fh:
                 np.savez(fh, keys=ks, vecs=vecs)
