@@ -206,37 +206,53 @@ def _spin(stop) -> None:
 
 
 def bench_lockstep(config: NavConfig, time_scale: float = 15.0, robot_s: float = 8.0) -> None:
-    """Control cycles per robot second with an idle navigator while two busy threads fight it and
-    the sim thread for the GIL: with lockstep the sim waits for the loop, without it the loop starves."""
+    """Control cycles per robot second with an idle navigator, with and without lockstep, under two
+    kinds of hog: busy processes (one more than the cores: a model training beside the server) and
+    two busy threads in the server's own process (they starve the loop through the GIL until a
+    cycle outlasts the hold's 1 s wall lease, so lockstep helps less there)."""
     import dataclasses
+    import os
+    import subprocess
+    import sys
     import threading
 
     from server.backends.sim import SimBackend
     from server.navigation.navigator import Navigator
     start = Pose2D(LOCS["start"]["x"], LOCS["start"]["y"], LOCS["start"]["theta"])
-    for lockstep in (True, False):
-        cfg = dataclasses.replace(config, controller=dataclasses.replace(config.controller, lockstep=lockstep))
-        backend = SimBackend(ROOT / "data" / "maps" / "lab.yaml", start, time_scale=time_scale)
-        backend.start()
-        nav = Navigator(backend, backend.grid, cfg)
-        nav.start()
-        stop = threading.Event()
-        hogs = [threading.Thread(target=_spin, args=(stop,), daemon=True) for _ in range(2)]
-        try:
-            for h in hogs:
-                h.start()
-            t0, c0, w0 = backend.time(), nav.cycles, time.monotonic()
-            while backend.time() - t0 < robot_s and time.monotonic() - w0 < 60:
-                time.sleep(0.05)
-            rate = (nav.cycles - c0) / max(backend.time() - t0, 1e-9)
-            print(f"control loop under a GIL hog (2 busy threads), lockstep {lockstep}: {rate:.1f} cycles per robot s, "
-                  f"sim at {(backend.time() - t0) / (time.monotonic() - w0):.1f}x (asked {time_scale:g}x)")
-        finally:
-            stop.set()
-            for h in hogs:
-                h.join()
-            nav.shutdown()
-            backend.shutdown()
+    n_proc = (os.cpu_count() or 1) + 1
+    for kind in (f"{n_proc} busy processes", "2 busy threads in-process (GIL)"):
+        for lockstep in (True, False):
+            cfg = dataclasses.replace(config, controller=dataclasses.replace(config.controller, lockstep=lockstep))
+            backend = SimBackend(ROOT / "data" / "maps" / "lab.yaml", start, time_scale=time_scale)
+            backend.start()
+            nav = Navigator(backend, backend.grid, cfg)
+            nav.start()
+            stop = threading.Event()
+            procs, threads = [], []
+            try:
+                if "processes" in kind:
+                    procs = [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n_proc)]
+                else:
+                    threads = [threading.Thread(target=_spin, args=(stop,), daemon=True) for _ in range(2)]
+                    for th in threads:
+                        th.start()
+                t0, c0, w0 = backend.time(), nav.cycles, time.monotonic()
+                while backend.time() - t0 < robot_s and time.monotonic() - w0 < 60:
+                    time.sleep(0.05)
+                rate = (nav.cycles - c0) / max(backend.time() - t0, 1e-9)
+                lapses = backend.health().details.get("hold_lease_expiries", 0)
+                print(f"control loop under {kind}, lockstep {lockstep}: {rate:.1f} cycles per robot s, "
+                      f"sim at {(backend.time() - t0) / (time.monotonic() - w0):.1f}x (asked {time_scale:g}x), "
+                      f"hold leases lapsed {lapses}")
+            finally:
+                stop.set()
+                for th in threads:
+                    th.join()
+                for p in procs:
+                    p.kill()
+                    p.wait()
+                nav.shutdown()
+                backend.shutdown()
 
 
 def main() -> int:

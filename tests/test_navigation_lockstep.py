@@ -1,10 +1,17 @@
-"""Lockstep (`controller.lockstep`) on the real pybullet sim at x15, with an artificial CPU hog
-in the same process (a busy thread fights the navigator and the sim thread for the GIL, as the
-other engineers' training fights them for the cores): the sim waits for the control loop, so
-the loop keeps its 15 cycles per robot second; without lockstep it falls (printed, not asserted:
-how far depends on the machine). Shutdown with the loop's hold live returns."""
+"""Lockstep (`controller.lockstep`) on the real pybullet sim at x15, with CPU hogs: busy processes,
+one more than there are cores here, fight the navigator and the sim thread for the cores (as a
+model training beside the server does): the sim waits for the control loop, so the loop keeps its
+15 cycles per robot second; without lockstep it falls (printed, not asserted: how far depends on
+the machine). Shutdown with the loop's hold live returns.
+
+Not tested here: busy *threads in the server's own process*. They starve the loop through the GIL
+(the "convoy effect": each lock wait costs a GIL switch) until a cycle outlasts the hold's wall
+lease and the sim runs free; `make bench` prints that case (docs/navigation.md, Limitations)."""
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import threading
 import time
 
@@ -18,22 +25,19 @@ ROBOT_S = 6.0        # robot seconds measured, while a goal runs (localizer, cos
 WALL_LIMIT = 120.0   # hang guard on a loaded machine
 
 
-def busy(stop: threading.Event) -> None:
-    x = 0
-    while not stop.is_set():
-        x += 1
+def hog_processes(n: int) -> list[subprocess.Popen]:
+    return [subprocess.Popen([sys.executable, "-c", "while True: pass"]) for _ in range(n)]
 
 
 def cycles_per_robot_second(lockstep: bool, hog: bool) -> tuple[float, float, dict]:
     """(cycles per robot s, robot s measured, sim lockstep health) while driving retail -> tourism."""
     start, to = BY_ID["retail"], BY_ID["tourism"]
     backend, nav = session(Pose2D(start["x"], start["y"], start["theta"]), noise=0.03, controller__lockstep=lockstep)
-    stop = threading.Event()
-    hogs = [threading.Thread(target=busy, args=(stop,), daemon=True) for _ in range(2 if hog else 0)]
+    hogs: list[subprocess.Popen] = []
     try:
         goal = nav.go_to_pose(Pose2D(to["x"], to["y"], to["theta"]), Goal(kind="navigate", target={"location_id": "tourism"}))
-        for h in hogs:
-            h.start()
+        if hog:
+            hogs = hog_processes((os.cpu_count() or 1) + 1)
         t0, c0 = backend.time(), nav.cycles
         deadline = time.monotonic() + WALL_LIMIT
         while backend.time() - t0 < ROBOT_S and time.monotonic() < deadline and goal.is_active:
@@ -41,9 +45,9 @@ def cycles_per_robot_second(lockstep: bool, hog: bool) -> tuple[float, float, di
         t1, c1 = backend.time(), nav.cycles
         details = backend.health().details
     finally:
-        stop.set()
         for h in hogs:
-            h.join()
+            h.kill()
+            h.wait()
         nav.shutdown()
         backend.shutdown()
     return (c1 - c0) / max(t1 - t0, 1e-9), t1 - t0, details
@@ -53,7 +57,7 @@ def cycles_per_robot_second(lockstep: bool, hog: bool) -> tuple[float, float, di
 def test_lockstep_keeps_the_control_rate_under_a_cpu_hog():
     rate, robot_s, details = cycles_per_robot_second(lockstep=True, hog=True)
     free_rate, free_s, _ = cycles_per_robot_second(lockstep=False, hog=True)
-    print(f"cycles per robot s under a GIL hog: lockstep {rate:.1f} ({robot_s:.1f} robot s, real-time factor "
+    print(f"cycles per robot s under {(os.cpu_count() or 1) + 1} busy processes: lockstep {rate:.1f} ({robot_s:.1f} robot s, real-time factor "
           f"{details['real_time_factor']}, held {details['held_fraction']:.0%} of the wall time); "
           f"without lockstep {free_rate:.1f} ({free_s:.1f} robot s)")
     assert robot_s >= 0.5 * ROBOT_S, "the sim hardly advanced: lockstep froze it"
