@@ -94,12 +94,17 @@ def test_strategies_fire_on_their_cues() -> None:
     assert f("")["short"] == 1 and sum(f("").values()) == 1
 
 
-def test_corpus_model_is_tuned_on_training_items_only(small_corpus: list[corpus.Request]) -> None:
-    texts = [r.text for r in small_corpus]
-    lab = corpus.binary_labels(np.array([r.score for r in small_corpus]))
+def _binary_split(reqs: list[corpus.Request]):
+    """texts, binary labels, first two thirds / last third of the binary items, strategies, MiniLM."""
+    texts = [r.text for r in reqs]
+    lab = corpus.binary_labels(np.array([r.score for r in reqs]))
     b = np.where(lab >= 0)[0]
     tr, te = b[: len(b) * 2 // 3], b[len(b) * 2 // 3 :]
-    s, e = strategies.matrix(texts), embeddings.encode(texts)
+    return texts, lab, tr, te, strategies.matrix(texts), embeddings.encode(texts)
+
+
+def test_corpus_model_is_tuned_on_training_items_only(small_corpus: list[corpus.Request]) -> None:
+    texts, lab, tr, te, s, e = _binary_split(small_corpus)
     d_tr, d_te, p = corpus_model.fit_predict_tuned([texts[i] for i in tr], lab[tr], s[tr], e[tr],
                                                    [texts[i] for i in te], s[te], e[te])
     assert p.C in corpus_model.GRID_C and p.emb_scale in corpus_model.GRID_EMB
@@ -137,11 +142,7 @@ def test_shipped_manifest_says_where_thresholds_were_chosen() -> None:
 
 
 def test_corpus_model_arrays_reproduce_sklearn(small_corpus: list[corpus.Request]) -> None:
-    texts = [r.text for r in small_corpus]
-    lab = corpus.binary_labels(np.array([r.score for r in small_corpus]))
-    b = np.where(lab >= 0)[0]
-    tr, te = b[: len(b) * 2 // 3], b[len(b) * 2 // 3 :]
-    s, e = strategies.matrix(texts), embeddings.encode(texts)
+    texts, lab, tr, te, s, e = _binary_split(small_corpus)
     p = corpus_model.Params(1.0, 1.5, 0.5)
     _, want = corpus_model._fit_predict(p, [texts[i] for i in tr], lab[tr], s[tr], e[tr],
                                         [texts[i] for i in te], s[te], e[te])

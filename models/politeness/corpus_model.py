@@ -17,6 +17,7 @@ from sklearn.linear_model import LogisticRegression
 from threadpoolctl import threadpool_limits
 
 from models.politeness.corpus import folds
+from models.politeness.head import tfidf_rows
 from models.politeness.text import tokenize
 
 GRID_C = (0.5, 1.0)
@@ -32,12 +33,21 @@ class Params:
     strat_scale: float = 0.5
 
 
+def _vectorizer() -> TfidfVectorizer:
+    return TfidfVectorizer(tokenizer=tokenize, lowercase=False, token_pattern=None, min_df=2)
+
+
+def _design(tf, s: np.ndarray, e: np.ndarray, p: Params) -> csr_matrix:
+    """[tf-idf unigrams | strategies x strat_scale | MiniLM x emb_scale], the model's input."""
+    return hstack([tf, csr_matrix(s * p.strat_scale), csr_matrix(e * p.emb_scale)]).tocsr()
+
+
 def _fit_predict(p: Params, tr_texts: list[str], y: np.ndarray, s_tr: np.ndarray, e_tr: np.ndarray,
                  te_texts: list[str], s_te: np.ndarray, e_te: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Decision values on (train, test)."""
-    vec = TfidfVectorizer(tokenizer=tokenize, lowercase=False, token_pattern=None, min_df=2)
-    a = hstack([vec.fit_transform(tr_texts), csr_matrix(s_tr * p.strat_scale), csr_matrix(e_tr * p.emb_scale)]).tocsr()
-    b = hstack([vec.transform(te_texts), csr_matrix(s_te * p.strat_scale), csr_matrix(e_te * p.emb_scale)]).tocsr()
+    vec = _vectorizer()
+    a = _design(vec.fit_transform(tr_texts), s_tr, e_tr, p)
+    b = _design(vec.transform(te_texts), s_te, e_te, p)
     with threadpool_limits(1):  # see head.py: OpenMP oversubscription on a shared machine
         lr = LogisticRegression(C=p.C, max_iter=3000).fit(a, y)
     return lr.decision_function(a), lr.decision_function(b)
@@ -81,8 +91,8 @@ class CorpusModel:
 
     @classmethod
     def fit(cls, texts: list[str], y: np.ndarray, s: np.ndarray, e: np.ndarray, params: Params) -> "CorpusModel":
-        vec = TfidfVectorizer(tokenizer=tokenize, lowercase=False, token_pattern=None, min_df=2)
-        x = hstack([vec.fit_transform(texts), csr_matrix(s * params.strat_scale), csr_matrix(e * params.emb_scale)]).tocsr()
+        vec = _vectorizer()
+        x = _design(vec.fit_transform(texts), s, e, params)
         with threadpool_limits(1):
             lr = LogisticRegression(C=params.C, max_iter=3000).fit(x, y)
         return cls({k: int(v) for k, v in vec.vocabulary_.items()}, vec.idf_.astype(np.float32),
@@ -96,22 +106,8 @@ class CorpusModel:
         return cls.fit(texts, y, s, e, p), inner
 
     def decision(self, texts: list[str], s: np.ndarray, e: np.ndarray) -> np.ndarray:
-        rows, cols, vals = [], [], []
-        for r, text in enumerate(texts):
-            counts: dict[int, int] = {}
-            for tok in tokenize(text):
-                j = self.vocab.get(tok)
-                if j is not None:
-                    counts[j] = counts.get(j, 0) + 1
-            if counts:
-                js = np.fromiter(counts, dtype=np.int64)
-                v = np.fromiter(counts.values(), dtype=np.float32) * self.idf[js]
-                rows.extend([r] * len(js))
-                cols.extend(js.tolist())
-                vals.extend((v / np.linalg.norm(v)).tolist())
-        tf = csr_matrix((vals, (rows, cols)), shape=(len(texts), len(self.idf)), dtype=np.float32)
-        x = hstack([tf, csr_matrix(s * self.params.strat_scale), csr_matrix(e * self.params.emb_scale)]).tocsr()
-        return np.asarray(x @ self.coef).ravel() + self.intercept
+        tf = tfidf_rows([tokenize(t) for t in texts], self.vocab, self.idf)
+        return np.asarray(_design(tf, s, e, self.params) @ self.coef).ravel() + self.intercept
 
     def dop(self, texts: list[str], emb: np.ndarray | None = None) -> np.ndarray:
         from models import encoder

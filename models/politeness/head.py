@@ -31,6 +31,25 @@ def _ngrams(tokens: list[str], n_max: int) -> list[str]:
     return out
 
 
+def tfidf_rows(grams: list[list[str]], vocab: dict[str, int], idf: np.ndarray) -> csr_matrix:
+    """sklearn's TfidfVectorizer.transform (raw counts x idf, l2-normalised rows) from saved arrays,
+    so inference needs no pickle; `grams` are each text's terms (words or n-grams)."""
+    rows, cols, vals = [], [], []
+    for r, terms in enumerate(grams):
+        counts: dict[int, int] = {}
+        for g in terms:
+            j = vocab.get(g)
+            if j is not None:
+                counts[j] = counts.get(j, 0) + 1
+        if counts:
+            js = np.fromiter(counts, dtype=np.int64)
+            v = np.fromiter(counts.values(), dtype=np.float32) * idf[js]
+            rows.extend([r] * len(js))
+            cols.extend(js.tolist())
+            vals.extend((v / np.linalg.norm(v)).tolist())
+    return csr_matrix((vals, (rows, cols)), shape=(len(grams), len(idf)), dtype=np.float32)
+
+
 @dataclass
 class LinearHead:
     vocab: dict[str, int]
@@ -58,20 +77,7 @@ class LinearHead:
                    float(emb_scale))
 
     def features(self, texts: list[str], emb: np.ndarray | None = None) -> csr_matrix:
-        rows, cols, vals = [], [], []
-        for r, text in enumerate(texts):
-            counts: dict[int, int] = {}
-            for g in _ngrams(tokenize(text), self.n_max):
-                j = self.vocab.get(g)
-                if j is not None:
-                    counts[j] = counts.get(j, 0) + 1
-            if counts:
-                js = np.fromiter(counts, dtype=np.int64)
-                v = np.fromiter(counts.values(), dtype=np.float32) * self.idf[js]
-                rows.extend([r] * len(js))
-                cols.extend(js.tolist())
-                vals.extend((v / np.linalg.norm(v)).tolist())
-        tf = csr_matrix((vals, (rows, cols)), shape=(len(texts), len(self.idf)), dtype=np.float32)
+        tf = tfidf_rows([_ngrams(tokenize(t), self.n_max) for t in texts], self.vocab, self.idf)
         blocks = [tf, csr_matrix(strategies.matrix(texts))]
         if self.emb_scale > 0:
             blocks.append(csr_matrix((encoder.encode(texts) if emb is None else emb) * self.emb_scale))

@@ -123,7 +123,7 @@ def features(text: object) -> dict[str, float]:
     sents = sentences(raw) or [[]]
     first = [s[0] for s in sents if s]
     starts = {_content_start(s) for s in sents}
-    you = {"you", "u", "ya", "your", "ur"}
+    you = {"you", "ya", "your"}   # "u", "ur" are spelt out by tokenize
     lex = _lexicon()
     sarcasm = _has(toks, "sarcasm")
     deferential = not sarcasm and (_has(toks, "deferential_phrase") or _apology_opener(sents)
@@ -138,8 +138,8 @@ def features(text: object) -> dict[str, float]:
         "has_positive": _has(toks, "positive") and not sarcasm,
         "has_negative": _has(toks, "negative") or sarcasm,
         "apologizing": _has(toks, "apologizing"),
-        "please": "please" in toks or "pls" in toks or "plz" in toks or "plase" in toks,
-        "please_start": bool({"please", "pls", "plz"} & starts),
+        "please": "please" in toks or "plase" in toks,   # pls/plz: spelt out by tokenize
+        "please_start": "please" in starts,
         "indirect_btw": _has_bigram(toks, {"by"}, {"the"}) and "way" in toks,
         "direct_question": bool({"what", "why", "who", "how", "where", "which"} & set(first)),
         "direct_start": bool({"so", "then", "and", "but", "or"} & set(first)),
