@@ -43,6 +43,11 @@ stop:
     enabled: true
     max_audio_s: 1.6            # clips up to this long ("stop please" at 130 wpm is ~1.1 s)
     window_s: 3                 # encoder window of the cheap pass (the full pass: engines.whisper.window_s)
+    # such a clip, not a stop by the quick pass: when the full (prompted) pass hears no stop either,
+    # a beam without the prompt on the same encoder output decides whether it is one (the prompt
+    # pulls a stop masked by babble towards "lets start"). Babble 20 dB: 55 -> 59 of 66 stops found,
+    # clean 66 of 66, no false stop on the short dev clips (docs/speech.md)
+    bare_check: true
   enabled: false
   keyphrase: stop
   threshold: 1.0e-20

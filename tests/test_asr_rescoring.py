@@ -89,3 +89,22 @@ def test_quick_stop_path(rec):
     assert hello["path"] == "full" and not rec.is_stop_text(hello["text"])
     long = rec.transcribe(espeak("please take me to the shop and then stop there", "en-us", 160, 50))
     assert long["path"] == "full"                           # longer than the quick path's limit
+
+
+@needs_espeak
+def test_short_clip_stop_check_runs_a_bare_beam_on_the_same_encoder_output(rec):
+    """A short clip the quick pass did not take for a stop: when the prompted transcript is no
+    stop, a second beam without the scenario prompt decides (in babble the prompt pulls "stop"
+    towards "lets start"); its transcript is the answer only if it is a stop."""
+    from dialogue.asr.spoken import espeak
+    pcm, eng = espeak("hello", "en-us", 160, 50), rec.engine
+    seen: list[str] = []
+    kept = eng.transcribe(pcm, stop_check=lambda t: bool(seen.append(t)))
+    assert kept.source == "full" and kept.text == seen[0] and len(seen) == 2   # both beams ran
+    assert "bare decoder" in kept.stages_ms and kept.stages_ms["encoder"] > 0
+    seen.clear()
+    taken = eng.transcribe(pcm, stop_check=lambda t: bool(seen.append(t)) or len(seen) == 2)
+    assert taken.source == "bare" and taken.text == seen[1]
+    seen.clear()
+    first = eng.transcribe(pcm, stop_check=lambda t: bool(seen.append(t)) or True)
+    assert first.source == "full" and len(seen) == 1                 # a prompted stop: no second beam

@@ -1,6 +1,6 @@
 """`python -m dialogue.asr FILE.wav [FILE.wav ...] [--engine NAME]`: one JSON object a
 line per file, {"file", "text", "confidence", "ms"} (plus "alternatives", "stop" and "path":
-"quick" | "full" | "silence"), or {"file", "error"} with a sentence for a file that cannot be
+"quick" | "full" | "bare" | "silence"), or {"file", "error"} with a sentence for a file that cannot be
 used. Exit 0 if every file was recognised, 1 if any had an error, 2 for a bad command line."""
 from __future__ import annotations
 

@@ -25,6 +25,7 @@ class Hypothesis:
     confidence: float
     alternatives: list[str] = field(default_factory=list)
     stages_ms: dict[str, float] = field(default_factory=dict)    # where the time went (logs, bench)
+    source: str = "full"        # "bare": the short-clip stop check's beam without the prompt
 
 
 def words_only(text: str) -> str:
@@ -58,15 +59,16 @@ class Engine:
             if self._model is None:
                 self._model = self._load()
 
-    def transcribe(self, pcm: np.ndarray) -> Hypothesis:
+    def transcribe(self, pcm: np.ndarray, **options: Any) -> Hypothesis:
+        """`options`: what this engine's `_decode` takes beyond the clip (whisper: `stop_check`)."""
         self.load()
         with self._lock:            # both decoders are stateful: one utterance at a time
-            return self._decode(pcm)
+            return self._decode(pcm, **options)
 
     def _load(self) -> Any:
         raise NotImplementedError
 
-    def _decode(self, pcm: np.ndarray) -> Hypothesis:
+    def _decode(self, pcm: np.ndarray, **options: Any) -> Hypothesis:
         raise NotImplementedError
 
 

@@ -100,6 +100,7 @@ class Recognizer:
         self.stop = StopSpotter(self.config.get("stop") or {})
         self.stop_words = set((self.config.get("stop") or {}).get("words") or ["stop"])
         self.quick = dict((self.config.get("stop") or {}).get("quick") or {})
+        self.bare_stop = bool(self.quick.get("bare_check", True))
         self.min_confidence = float(self.config.get("min_confidence", 0.45))
         self.max_audio_s = float(self.config.get("max_audio_s", 30))
         self.load_s: float | None = None
@@ -123,10 +124,12 @@ class Recognizer:
             quick = self._quick_pass(pcm)
             if quick is not None and self.is_stop_text(quick.text):
                 hyp, path = quick, "quick"
-            else:
-                if quick is not None:
-                    quick_stages = {"quick pass": round((time.perf_counter() - t_quick) * 1000.0, 1)}
+            elif quick is None:
                 hyp = self.engine.transcribe(pcm)
+            else:       # a short clip, not a stop by the quick pass: the full pass checks again
+                quick_stages = {"quick pass": round((time.perf_counter() - t_quick) * 1000.0, 1)}
+                hyp = self.engine.transcribe(pcm, stop_check=self.is_stop_text if self.bare_stop else None)
+                path = "bare" if hyp.source == "bare" else path
         text = self.corrector(hyp.text) if hyp.text else ""
         alternatives: list[str] = []
         for a in map(self.corrector, hyp.alternatives):    # corrected variants may coincide

@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import re
 import time
-from typing import Any
+from typing import Any, Callable
 
 import numpy as np
 
@@ -100,7 +100,24 @@ class CT2WhisperEngine(Engine):
         in the NLU's form, duplicates after normalisation merged (the best one kept). `domain`:
         with the scenario prompt (the `prompt` option); `stages` receives the milliseconds of
         the front end, the encoder and the beam search."""
+        encoded = self.encode(pcm, window_s, stages)
+        return self.beams(encoded, pcm, beam_size, max_words, stages, domain)
+
+    def encode(self, pcm: np.ndarray, window_s: float | None = None,
+               stages: dict[str, float] | None = None) -> Any:
+        """The encoder's output for the clip (in `window_s`): one run serves several beams."""
         import ctranslate2
+        clock = _Clock(stages)
+        feats = ctranslate2.StorageView.from_array(self.features(pcm, window_s))
+        clock("features")
+        encoded = self._model["model"].encode(feats)
+        clock("encoder")
+        return encoded
+
+    def beams(self, encoded: Any, pcm: np.ndarray, beam_size: int | None = None,
+              max_words: int | None = None, stages: dict[str, float] | None = None,
+              domain: bool = True, stage: str = "decoder") -> tuple[list[tuple[str, float, float]], float]:
+        """Beam search on an encoder output: see `nbest`."""
         m = self._model
         beam = int(self.options.get("beam_size", 5) if beam_size is None else beam_size)
         seconds = len(pcm) / RATE
@@ -110,15 +127,11 @@ class CT2WhisperEngine(Engine):
         prompt = m["domain_prompt"] if domain else m["prompt"]
         penalty = float(self.options.get("length_penalty", 1.0))
         clock = _Clock(stages)
-        feats = ctranslate2.StorageView.from_array(self.features(pcm, window_s))
-        clock("features")
-        encoded = m["model"].encode(feats)
-        clock("encoder")
         result = m["model"].generate(
             encoded, [prompt], beam_size=beam, num_hypotheses=beam, return_scores=True,
             return_no_speech_prob=True, length_penalty=penalty,
             max_length=max_len + len(prompt) - len(m["prompt"]))[0]   # the prompt counts in it
-        clock("decoder")
+        clock(stage)
         out: dict[str, tuple[str, float, float]] = {}
         for ids, score in zip(result.sequences_ids, result.scores):
             text = words_only(m["tok"].decode(ids))
@@ -173,9 +186,26 @@ class CT2WhisperEngine(Engine):
         ref = float(self.options.get("lm_confidence_ref", -5.0))
         return round(conf * math.exp(alpha * min(0.0, per_word - ref)), 4)
 
-    def _decode(self, pcm: np.ndarray) -> Hypothesis:
+    def _decode(self, pcm: np.ndarray, stop_check: Callable[[str], bool] | None = None) -> Hypothesis:
+        """The full pass (scenario prompt). With `stop_check` (a short clip the quick pass did not
+        take for a stop): when the prompted transcript is no stop by it, a second beam without the
+        prompt runs on the same encoder output, and its transcript is the answer if *it* is a
+        stop. The prompt pulls a "stop" masked by babble towards a request ("lets start", "its
+        top"); without it the beam hears it (docs/speech.md: babble 20 dB, 55 -> 59 of 66)."""
         stages: dict[str, float] = {}
-        hyps, no_speech = self.nbest(pcm, stages=stages)
+        encoded = self.encode(pcm, stages=stages)
+        hyp = self._best(*self.beams(encoded, pcm, stages=stages), stages)
+        if stop_check is None or stop_check(hyp.text):
+            return hyp
+        bare = self._best(*self.beams(encoded, pcm, stages=stages, domain=False, stage="bare decoder"), stages)
+        if bare.text and stop_check(bare.text):
+            bare.source = "bare"
+            return bare
+        return hyp
+
+    def _best(self, hyps: list[tuple[str, float, float]], no_speech: float,
+              stages: dict[str, float]) -> Hypothesis:
+        """The n-best list rescored: the best transcript, its confidence, the alternatives."""
         clock = _Clock(stages)
         ranked = [h for h in self.rank(hyps) if h[0]]
         if not ranked:
