@@ -30,10 +30,13 @@ engines:
     domain_lm: true             # ARPA LM built by pocketsphinx.lm.ArpaBoLM from the NLU templates
     lm_sentences: 3000          # how many generated scenario sentences feed the LM
     correct: true
-# confidence in [0, 1]; below this the robot asks the visitor to repeat instead of acting.
-# Chosen on the dev renderings (docs/speech.md) with the LM-weighted confidence: 0.35 asks for
-# 17 % of the clean dev utterances and catches 10 of its 18 wrong transcripts (acoustic alone: 7).
-min_confidence: 0.35
+# "unsure means ask": the recogniser's confidence (LM-weighted, in [0, 1]) x the NLU's confidence
+# in what it made of the transcript ^ nlu_confidence_weight; below min_confidence the robot asks the
+# visitor to repeat instead of acting. Chosen on the clean dev renderings (docs/speech.md): the
+# recogniser's alone at 0.35 asked 17.0 % and left 4.7 wrong actions per 100; the joint one at 0.25
+# asks 16.4 % and leaves 3.5 (0.30: 20.5 % asked, 2.3 left).
+min_confidence: 0.25
+nlu_confidence_weight: 1.0      # 0 = the recogniser's confidence alone
 # "stop": a short transcript with a stop word is sent as a stop at once, before the NLU and
 # anything else of the turn. The pocketsphinx key-phrase spotter ("kws") can run before the full
 # recogniser, but on the espeak-ng sets it found 32 % of the stops with 32 % false alarms

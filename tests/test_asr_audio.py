@@ -189,5 +189,14 @@ def test_unsure_means_ask_to_repeat_worded_by_politeness():
         assert again["responses"][0] in session.responses.variants("AskRepeat", 1)
         silent = Hearing(session, rec).hear(np.zeros(RATE, np.int16), "file")
         assert silent == {"type": "heard", "ignored": "no speech heard", "heard": silent["heard"]}
+        # the joint rule (data/asr.yaml): a confidently heard transcript the real NLU cannot
+        # place is asked again too; a clear request at the same recogniser confidence is acted on
+        joint = Hearing(session, Recognizer(config={**load_config(), "min_confidence": 0.25,
+                                                    "nlu_confidence_weight": 1.0}))
+        heard = {"confidence": 0.9, "alternatives": [], "ms": 0.0}
+        salad = joint.hear(np.zeros(0, np.int16), "robot", recognised={**heard, "text": "zork blat quux flim"})
+        assert salad["system_acts"] == ["AskRepeat"] and salad["heard"]["joint_confidence"] < 0.25
+        clear = joint.hear(np.zeros(0, np.int16), "robot", recognised={**heard, "text": "could you take me to the shop"})
+        assert clear["act"] == "TakeToPlace" and clear["heard"]["joint_confidence"] >= 0.25
     finally:
         session.close()

@@ -87,7 +87,10 @@ def test_lm_weighted_confidence(rec):
     plain = whisper_confidence(-0.2, 0.0)
     assert eng.confidence("could you take me to the shop", -0.2, 0.0) == plain     # fluent: unchanged
     salad = eng.confidence("i will buy you here", -0.2, 0.0)
-    assert salad < 0.5 * plain and salad < rec.min_confidence < plain
+    assert salad < 0.5 * plain
+    # with the joint rule (x the NLU's confidence): a salad the NLU is half sure of is asked
+    # again, the fluent request the NLU is sure of is acted on
+    assert rec.joint_confidence(salad, 0.5) < rec.min_confidence < rec.joint_confidence(plain, 0.9)
 
 
 def test_the_full_pass_reads_the_scenario_prompt_the_quick_pass_does_not(rec):

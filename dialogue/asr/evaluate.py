@@ -44,6 +44,7 @@ class Scorer:
         from dialogue.nlu import understand
         self.nlu, self.features = understand, analyse
         self._cache: dict[str, tuple[str, dict[str, str], int]] = {}
+        self._confidence: dict[str, float] = {}
 
     def __call__(self, text: str) -> tuple[str, dict[str, str], int]:
         if text not in self._cache:
@@ -51,7 +52,13 @@ class Scorer:
             f = self.features(text)
             self._cache[text] = (n.get("act"), dict(n.get("slots") or {}),
                                  max(-1, min(1, int(f.get("politeness", 0)))))
+            self._confidence[text] = float(n.get("confidence") or 0.0)
         return self._cache[text]
+
+    def confidence(self, text: str) -> float:
+        """The NLU's confidence on the text (for the joint ask-again rule)."""
+        self(text)
+        return self._confidence[text]
 
 
 def _accuracies(items: list[dict[str, Any]], texts: list[str], score: Callable,
@@ -124,13 +131,14 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
     for it, h in zip(items, hyps):
         e, w = wer_counts(it["text"], h)
         edits, words = edits + e, words + w
-    speech = _accuracies(items, hyps, score, [c >= rec.min_confidence for c in runs["conf"]])
+    joint = [rec.joint_confidence(c, score.confidence(h)) for c, h in zip(runs["conf"], hyps)]
+    speech = _accuracies(items, hyps, score, [c >= rec.min_confidence for c in joint])
     text = _accuracies(items, [it["text"] for it in items], score)
     return {"engine": rec.engine_name, "condition": cond, "split": split, "n": len(items),
             "wer": round(100.0 * edits / max(1, words), 1),
             **{f"{k}_speech": round(v, 1) for k, v in speech.items()},
             **{f"{k}_text": round(v, 1) for k, v in text.items()},
-            "ask_repeat": round(100.0 * sum(c < rec.min_confidence for c in runs["conf"]) / max(1, len(items)), 1),
+            "ask_repeat": round(100.0 * sum(c < rec.min_confidence for c in joint) / max(1, len(items)), 1),
             **stop, "false_stops": len(false_stops), "false_stop_examples": false_stops[:5],
             "ms_p50": round(float(np.percentile(runs["ms"], 50)), 0) if items else 0,
             "ms_p95": round(float(np.percentile(runs["ms"], 95)), 0) if items else 0}

@@ -6,7 +6,8 @@ the robot's microphone, the web page's push-to-talk):
    POST /motion/stop before anything else of the turn), also mid-navigation;
 3. the robot must not hear itself: audio heard while the robot was speaking is only checked for
    "stop", and a transcript that repeats the robot's recent words is dropped;
-4. unsure (confidence below `min_confidence`) -> the robot asks the visitor to repeat;
+4. unsure (the recogniser's confidence × the NLU's on the transcript below `min_confidence`)
+   -> the robot asks the visitor to repeat;
 5. otherwise an ordinary turn whose record says `"input": "heard"` with the recogniser's account.
 """
 from __future__ import annotations
@@ -76,12 +77,23 @@ class Hearing:
                                    "the robot was speaking (only 'stop' is listened for)", speech_end)
         elif self._is_own_voice(text):
             record = self._ignored(heard, "the robot's own words", speech_end)
-        elif res["confidence"] < self.rec.min_confidence:
+        elif self._unsure(heard, text, res["confidence"]):
             record = self.session.ask_repeat(self._timed(heard, speech_end))
         else:
             record = self.session.turn(text, heard=self._timed(heard, speech_end))
         heard["end_to_done_ms"] = round((time.monotonic() - speech_end) * 1000.0, 1)
         return record
+
+    def _unsure(self, heard: dict[str, Any], text: str, confidence: float) -> bool:
+        """Below `min_confidence` by the joint confidence (recogniser × the session's NLU,
+        data/asr.yaml), which goes into the heard record beside the recogniser's own."""
+        nlu = getattr(self.session, "nlu", None)
+        nlu_conf = None
+        if self.rec.nlu_weight > 0 and callable(nlu):
+            nlu_conf = (nlu(text) or {}).get("confidence")
+            heard["nlu_confidence"] = nlu_conf
+        heard["joint_confidence"] = self.rec.joint_confidence(confidence, nlu_conf)
+        return heard["joint_confidence"] < self.rec.min_confidence
 
     @staticmethod
     def _timed(heard: dict[str, Any], speech_end: float) -> dict[str, Any]:

@@ -102,6 +102,7 @@ class Recognizer:
         self.quick = dict((self.config.get("stop") or {}).get("quick") or {})
         self.bare_stop = bool(self.quick.get("bare_check", True))
         self.min_confidence = float(self.config.get("min_confidence", 0.45))
+        self.nlu_weight = float(self.config.get("nlu_confidence_weight", 0.0))
         self.max_audio_s = float(self.config.get("max_audio_s", 30))
         self.load_s: float | None = None
 
@@ -149,6 +150,14 @@ class Recognizer:
                 len(pcm) > float(self.quick.get("max_audio_s", 1.6)) * RATE:
             return None
         return quick(pcm, float(self.quick.get("window_s", 3.0)))
+
+    def joint_confidence(self, confidence: float, nlu_confidence: float | None) -> float:
+        """What "unsure means ask" compares with `min_confidence`: the recogniser's confidence ×
+        the NLU's confidence in what it made of the transcript ^ `nlu_confidence_weight` (0: the
+        recogniser's alone). A clear transcript the NLU cannot place is as unsure as a mumble."""
+        if self.nlu_weight <= 0 or nlu_confidence is None:
+            return float(confidence)
+        return round(float(confidence) * max(0.0, min(1.0, float(nlu_confidence))) ** self.nlu_weight, 4)
 
     def is_stop_text(self, text: str) -> bool:
         """A transcript that is a stop command by itself ("stop", "stop please", "halt now")."""
