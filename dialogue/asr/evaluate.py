@@ -134,12 +134,18 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
     joint = [rec.joint_confidence(c, score.confidence(h)) for c, h in zip(runs["conf"], hyps)]
     speech = _accuracies(items, hyps, score, [c >= rec.min_confidence for c in joint])
     text = _accuracies(items, [it["text"] for it in items], score)
+    alone = {}
+    if rec.config.get("compare_min_confidence") is not None:     # --compare-confidence
+        th = float(rec.config["compare_min_confidence"])
+        acted = [c >= th for c in runs["conf"]]
+        alone = {"ask_asr_alone": round(100.0 * acted.count(False) / max(1, len(items)), 1),
+                 "wrong_asr_alone": round(_accuracies(items, hyps, score, acted)["wrong"], 1)}
     return {"engine": rec.engine_name, "condition": cond, "split": split, "n": len(items),
             "wer": round(100.0 * edits / max(1, words), 1),
             **{f"{k}_speech": round(v, 1) for k, v in speech.items()},
             **{f"{k}_text": round(v, 1) for k, v in text.items()},
             "ask_repeat": round(100.0 * sum(c < rec.min_confidence for c in joint) / max(1, len(items)), 1),
-            **stop, "false_stops": len(false_stops), "false_stop_examples": false_stops[:5],
+            **alone, **stop, "false_stops": len(false_stops), "false_stop_examples": false_stops[:5],
             "ms_p50": round(float(np.percentile(runs["ms"], 50)), 0) if items else 0,
             "ms_p95": round(float(np.percentile(runs["ms"], 95)), 0) if items else 0}
 
@@ -147,16 +153,17 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
 def stop_rate(rec: Recognizer, out: Path, cond: str, score: Scorer, sample: int = 0) -> dict[str, Any]:
     """Share of "stop" renderings acted on as a stop (a short transcript with a stop word, or the
     NLU saying AbortRobot), how many went by the quick path, and their recognition time."""
-    hits = quick = 0
+    hits = quick = bare = 0
     ms = []
     manifest = _every(list(load_manifest(out, "stop")), sample)
     for it in manifest:
         res = rec.transcribe(read_wav(out / "stop" / cond / f"{it['id']}.wav"))
         ms.append(res["ms"])
         quick += res.get("path") == "quick"
+        bare += res.get("path") == "bare"
         hits += rec.is_stop_text(res["text"]) or score(res["text"])[0] == "AbortRobot"
     return {"stop": round(100.0 * hits / max(1, len(manifest)), 1), "stop_n": len(manifest),
-            "stop_quick": round(100.0 * quick / max(1, len(manifest)), 1),
+            "stop_quick": round(100.0 * quick / max(1, len(manifest)), 1), "stop_bare": bare,
             "stop_ms_p95": round(float(np.percentile(ms, 95)), 0) if ms else 0}
 
 
@@ -177,12 +184,14 @@ def kws_sweep(out: Path, thresholds: list[float], cond: str = "clean") -> list[d
 
 
 def _row(r: dict[str, Any]) -> str:
-    stop = (f"stop {r['stop']:5.1f} of {r['stop_n']} (quick {r.get('stop_quick', 0):5.1f})  "
+    stop = (f"stop {r['stop']:5.1f} of {r['stop_n']} (quick {r.get('stop_quick', 0):5.1f}, bare {r.get('stop_bare', 0)})  "
             if r["split"] == "all" else "")
     return (f"{r['engine']:14s} {r['condition']:9s} {r['split']:8s} n={r['n']:4d}  WER {r['wer']:5.1f}  "
             f"act {r['act_speech']:5.1f} (text {r['act_text']:5.1f})  slot {r['slot_speech']:5.1f} "
             f"({r['slot_text']:5.1f})  polite {r['politeness_speech']:5.1f} ({r['politeness_text']:5.1f})  "
-            f"ask {r['ask_repeat']:4.1f}  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f})  {stop}false stops {r['false_stops']}  "
+            f"ask {r['ask_repeat']:4.1f}  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f})  "
+            + (f"[asr alone: ask {r['ask_asr_alone']:4.1f} wrong {r['wrong_asr_alone']:4.1f}]  " if "ask_asr_alone" in r else "")
+            + f"{stop}false stops {r['false_stops']}  "
             f"ms p50 {r['ms_p50']:.0f} p95 {r['ms_p95']:.0f}")
 
 
@@ -201,6 +210,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="dev while tuning; held-out once at the end")
     p.add_argument("--kws-sweep", nargs="*", type=float, default=None, help="keyword-path thresholds to sweep")
     p.add_argument("--json", type=Path, default=None, help="also write the rows to this file")
+    p.add_argument("--compare-confidence", type=float, default=None, metavar="T",
+                   help="also count asked / wrong with the recogniser's confidence alone at T (the rule before the joint one)")
     args = p.parse_args(argv)
     if not all((args.out / s / "manifest.jsonl").exists() for s in (*SPLITS, "stop")):
         try:
@@ -215,7 +226,10 @@ def main(argv: list[str] | None = None) -> int:
     rows = []
     print("speech (spoken held-out + dev, espeak-ng renderings): figures from speech, (from text)")
     for name in args.engines:
-        rec = Recognizer(engine=name, **({"hotwords": args.hotwords} if args.hotwords and name == "faster-whisper" else {}))
+        config = {**load_config(), **({} if args.compare_confidence is None else
+                                      {"compare_min_confidence": args.compare_confidence})}
+        rec = Recognizer(config=config, engine=name,
+                         **({"hotwords": args.hotwords} if args.hotwords and name == "faster-whisper" else {}))
         t0 = time.perf_counter()
         load_s = rec.load()
         print(f"{name}: loaded in {load_s:.2f} s", flush=True)
