@@ -9,6 +9,12 @@
 # (its hand-written held-out split labels "could you move forward a little" polite). These
 # patterns (regex on the normalised text, applied to NLU examples labelled 0) restore
 # scenario.md's rule for politeness training.
+# nlu_random_streams: which draw of the NLU train split (data/nlu/templates.yaml's random_streams)
+# this model is trained and measured on. "single": the draw revision 4 was trained on, kept while
+# the NLU checkpoint moved to per_template draws, so revision 4's held-out split holds none of its
+# training texts. Remove it (= the NLU's own draw) with the next politeness retrain that ships.
+nlu_random_streams: single
+
 relabel:
   - pattern: '^(?:(?:ok|okay|hey|so|um|uh|hi|hello|excuse me)\s+)*(?:could|would) (?:you|u)\b'
     to: 1

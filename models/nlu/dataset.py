@@ -142,11 +142,11 @@ def _hand_written(path: Path) -> tuple[Example, ...]:
     return tuple(out)
 
 
-@lru_cache(maxsize=2)
-def _hand_split(path: Path) -> tuple[Example, ...]:
+@lru_cache(maxsize=4)
+def _hand_split(path: Path, streams: str | None = None) -> tuple[Example, ...]:
     """Hand-written examples whose text the generator does not also produce (those are not held out:
     the deployed models should know "hello" and "stop"), so no held-out text is ever trained on."""
-    train = {g.example.text for g in _train_grouped()}
+    train = {g.example.text for g in _train_grouped(streams)}
     return tuple(e for e in _hand_written(path) if e.text not in train)
 
 
@@ -165,9 +165,12 @@ def generate_train(spec: dict[str, Any]) -> tuple[Grouped, ...]:
     return tuple(out)
 
 
-@lru_cache(maxsize=1)
-def _train_grouped() -> tuple[Grouped, ...]:
-    return generate_train(_load_yaml(TEMPLATES))
+@lru_cache(maxsize=2)
+def _train_grouped(streams: str | None = None) -> tuple[Grouped, ...]:
+    """`streams`: templates.yaml's `random_streams` (None) or another mode ("single"), for a model
+    that keeps the draw it was trained on (the politeness checkpoint, data/politeness/scenario.yaml)."""
+    spec = _load_yaml(TEMPLATES)
+    return generate_train(spec if streams is None else dict(spec, random_streams=streams))
 
 
 def load_grouped(split: str = "train") -> list[Grouped]:
@@ -177,17 +180,18 @@ def load_grouped(split: str = "train") -> list[Grouped]:
     return list(_train_grouped())
 
 
-def load_examples(split: str = "train") -> list[Example]:
+def load_examples(split: str = "train", streams: str | None = None) -> list[Example]:
     """Examples of one split: "train" (generated), "heldout" (hand-written), "dev" (blind,
-    hand-written from scenario.md) or "all" (the three)."""
+    hand-written from scenario.md) or "all" (the three). `streams` overrides templates.yaml's
+    `random_streams` (which draw of the train split, and so which hand-written texts leave theirs)."""
     if split == "train":
-        return [g.example for g in _train_grouped()]
+        return [g.example for g in _train_grouped(streams)]
     if split == "heldout":
-        return list(_hand_split(HELDOUT))
+        return list(_hand_split(HELDOUT, streams))
     if split == "dev":
-        return list(_hand_split(DEV))
+        return list(_hand_split(DEV, streams))
     if split == "all":
-        return load_examples("train") + load_examples("heldout") + load_examples("dev")
+        return load_examples("train", streams) + load_examples("heldout", streams) + load_examples("dev", streams)
     raise ValueError(f"unknown split {split!r}: use 'train', 'heldout', 'dev' or 'all'")
 
 
@@ -232,13 +236,13 @@ def room_words() -> frozenset[str]:
     return frozenset(words)
 
 
-def data_hash() -> str:
+def data_hash(streams: str | None = None) -> str:
     """SHA-256 of the data the models are trained and measured on (every generated train row, the
     hand-written splits, the Snips entity words, the speller's table), recorded in the checkpoint
     manifest: a change of code that leaves the data as it was keeps the hash."""
     h = hashlib.sha256()
     rows = [(g.group, e.text, e.act, sorted(e.slots.items()), e.politeness)
-            for g in _train_grouped() for e in [g.example]]
+            for g in _train_grouped(streams) for e in [g.example]]
     hand = [(e.text, e.act, sorted(e.slots.items()), e.politeness) for p in (HELDOUT, DEV) for e in _hand_written(p)]
     h.update(repr((rows, hand, entity_surfaces())).encode())
     h.update(SPELLING.read_bytes())

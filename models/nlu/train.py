@@ -5,6 +5,8 @@
 2. Retrain both on the whole train split (the held-out split is never used) and save them to
    models/checkpoints/nlu/{hrnn,snips_engine}, with calibration.json and manifest.json
    (data hash, seeds, configs, held-out metrics, timings).
+With `--seeds A,B,...` step 1-2 run for the HRNN once per seed (in `--jobs` processes; Snips once)
+and the candidate chosen on the dev sets alone ships (models/nlu/seeds.py; the manifest lists all).
 """
 from __future__ import annotations
 
@@ -15,20 +17,21 @@ import sys
 import tempfile
 import time
 import zlib
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import torch
 
 from dialogue.nlu import CHECKPOINT_DIR
-from dialogue.nlu.fusion import Calibration, fit_temperature
+from dialogue.nlu.fusion import fit_temperature
 from dialogue.nlu.rnn import RNNNLU
 from dialogue.nlu.snips_engine import SnipsNLU
-from models.nlu import hrnn
+from models.nlu import seeds
 from models.nlu.dataset import Example, Grouped, data_hash, load_examples, load_grouped
-from models.nlu.fit import FitConfig, fit_rnn
+from models.nlu.fit import FitConfig
 
 CALIBRATION_SHARE = 15  # percent of template groups
+SNIPS_SEED = 7  # Snips' own seed, the same for every HRNN seed (it was the HRNN's seed before --seeds)
 
 
 def split_calibration(grouped: list[Grouped]) -> tuple[list[Example], list[Example]]:
@@ -40,70 +43,115 @@ def split_calibration(grouped: list[Grouped]) -> tuple[list[Example], list[Examp
 
 
 def fit_both(examples: list[Example], fc: FitConfig, progress: bool) -> tuple[RNNNLU, SnipsNLU, dict[str, float]]:
+    """Both sources on one training set (cross-validation folds: models/nlu/evaluate.py)."""
+    from models.nlu.fit import fit_rnn
     t0 = time.perf_counter()
     model, tok = fit_rnn(examples, fc, progress=progress)
     t1 = time.perf_counter()
-    snips = SnipsNLU.train(examples, seed=fc.seed)
+    snips = SnipsNLU.train(examples, seed=SNIPS_SEED)
     t2 = time.perf_counter()
     return RNNNLU(model, tok), snips, {"rnn_s": round(t1 - t0, 2), "snips_s": round(t2 - t1, 2)}
 
 
-def calibrate_sources(rnn: RNNNLU, snips: SnipsNLU, cal: list[Example]) -> Calibration:
-    labels = [e.act for e in cal]
-    rnn_d = [r.probs for r in rnn.parse_batch([e.text for e in cal])]
-    snips_d = [snips.parse(e.text).probs for e in cal]
-    return Calibration(rnn=fit_temperature(rnn_d, labels), snips=fit_temperature(snips_d, labels))
+def calibrate_snips(snips: SnipsNLU, cal: list[Example]) -> float:
+    return fit_temperature([snips.parse(e.text).probs for e in cal], [e.act for e in cal])
+
+
+def fit_snips(fit_part: list[Example], cal_part: list[Example], train: list[Example], seed: int,
+              out: Path) -> tuple[float, dict[str, float]]:
+    """Snips once for every HRNN seed: fitted on the fit part for its temperature, then on all of
+    train and persisted to `out`."""
+    t0 = time.perf_counter()
+    temperature = calibrate_snips(SnipsNLU.train(fit_part, seed=seed), cal_part)
+    t1 = time.perf_counter()
+    SnipsNLU.train(train, seed=seed).persist(out)
+    t2 = time.perf_counter()
+    return temperature, {"snips_calibration_fit_s": round(t1 - t0, 2), "snips_s": round(t2 - t1, 2)}
+
+
+def _seed_list(text: str) -> list[int]:
+    seeds = [int(x) for x in text.split(",") if x.strip()]
+    if not seeds or len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"--seeds {text!r}: a comma-separated list of distinct integers")
+    return seeds
+
+
+def _install(src: Path, out: Path) -> None:
+    """Move a candidate's hrnn, snips_engine and calibration.json into the checkpoint folder."""
+    for name in ("hrnn", "snips_engine", "calibration.json"):
+        target = out / name
+        if target.is_dir():
+            shutil.rmtree(target)
+        elif target.exists():
+            target.unlink()
+        (src / name).rename(target)
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m models.nlu.train", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=CHECKPOINT_DIR, help="checkpoint folder")
-    ap.add_argument("--seed", type=int, default=FitConfig.seed)
+    ap.add_argument("--seed", type=int, default=FitConfig.seed, help="the HRNN's seed (one candidate)")
+    ap.add_argument("--seeds", type=_seed_list, default=None,
+                    help="comma-separated HRNN seeds: train each, ship the one chosen on the dev sets "
+                         "(models/nlu/seeds.py; Snips is fitted once for all)")
+    ap.add_argument("--jobs", type=int, default=2, help="HRNN seeds trained at once (processes)")
+    ap.add_argument("--snips-seed", type=int, default=SNIPS_SEED)
     ap.add_argument("--epochs", type=int, default=FitConfig.epochs)
-    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument("--quiet", action="store_true", help="no progress output")
     ap.add_argument("--no-encoder", action="store_true",
                     help="plain HRNN act head (no MiniLM sentence embedding: the wide & deep ablation)")
     args = ap.parse_args(argv or [])
     torch.set_num_threads(1)
-    fc = FitConfig(seed=args.seed, epochs=args.epochs, sentence_encoder=not args.no_encoder)
+    seeds_list = args.seeds or [args.seed]
+    fc = FitConfig(seed=seeds_list[0], epochs=args.epochs, sentence_encoder=not args.no_encoder)
     grouped = load_grouped("train")
     train = [g.example for g in grouped]
     fit_part, cal_part = split_calibration(grouped)
     print(f"train {len(train)} examples (fit {len(fit_part)}, calibration {len(cal_part)}); "
-          f"held-out {len(load_examples('heldout'))} (never used here)", flush=True)
-    rnn_c, snips_c, _ = fit_both(fit_part, fc, not args.quiet)
-    cal = calibrate_sources(rnn_c, snips_c, cal_part)
-    print(f"temperatures: rnn {cal.rnn:.3f}, snips {cal.snips:.3f}", flush=True)
-    rnn, snips, timing = fit_both(train, fc, not args.quiet)
+          f"held-out {len(load_examples('heldout'))} (never used here); HRNN seeds {seeds_list}, "
+          f"{min(args.jobs, len(seeds_list))} at a time; Snips seed {args.snips_seed}", flush=True)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(dir=out.parent, prefix=".nlu-"))
+    t_start = time.perf_counter()
     try:
-        hrnn.save(rnn.model, rnn.tok, staging / "hrnn")
-        snips.persist(staging / "snips_engine")
-        cal.save(staging / "calibration.json")
-        for name in ("hrnn", "snips_engine", "calibration.json"):
-            target = out / name
-            if target.is_dir():
-                shutil.rmtree(target)
-            elif target.exists():
-                target.unlink()
-            (staging / name).rename(target)
+        fits, (snips_t, snips_timing) = seeds.fit_seeds(
+            seeds_list, fc, staging, args.jobs,
+            lambda: fit_snips(fit_part, cal_part, train, args.snips_seed, staging / "snips_engine"))
+        candidates: dict[int, dict] = {}
+        for f in fits:
+            s = int(f["seed"])
+            d = seeds.assemble(staging, s, staging / "snips_engine", snips_t, f["rnn_temperature"])
+            candidates[s] = {**f, "dev_figures": seeds.dev_figures(d)}
+            candidates[s]["dev_key"] = list(seeds.dev_key(candidates[s]["dev_figures"], seeds_list.index(s)))
+            if not args.quiet:
+                print(f"seed {s}: temperature {f['rnn_temperature']:.3f}, dev key {candidates[s]['dev_key']} "
+                      f"({json.dumps(candidates[s]['dev_figures'])})", flush=True)
+        chosen = seeds.choose({s: c["dev_figures"] for s, c in candidates.items()}, seeds_list)
+        print(f"chosen on the dev sets: seed {chosen}", flush=True)
+        _install(staging / f"seed{chosen}", out)
     finally:
         shutil.rmtree(staging, ignore_errors=True)
     from models.nlu.evaluate import evaluate_split  # after saving: evaluates what was written
-    metrics = evaluate_split("heldout", out)
+    metrics = evaluate_split("heldout", out)  # the chosen candidate only, after the choice
     dev_metrics = evaluate_split("dev", out)
+    c = candidates[chosen]
+    rnn_model = RNNNLU.load(out / "hrnn", fast=False)
     manifest = {
-        "data_sha256": data_hash(), "seed": args.seed, "fit": asdict(fc), "hrnn": asdict(rnn.model.cfg),
-        "vocab_size": len(rnn.tok.vocab), "train_examples": len(train), "calibration_examples": len(cal_part),
-        "temperatures": asdict(cal), "train_seconds": timing, "heldout": metrics,
-        "dev": dev_metrics, "dev_examples": len(load_examples("dev")),
+        "data_sha256": data_hash(), "seed": chosen, "snips_seed": args.snips_seed,
+        "fit": asdict(replace(fc, seed=chosen)), "hrnn": asdict(rnn_model.model.cfg),
+        "vocab_size": len(rnn_model.tok.vocab), "train_examples": len(train), "calibration_examples": len(cal_part),
+        "temperatures": {"rnn": c["rnn_temperature"], "snips": snips_t},
+        "train_seconds": {"rnn_s": c["rnn_s"], "rnn_calibration_fit_s": c["rnn_calibration_fit_s"], **snips_timing,
+                          "wall_s": round(time.perf_counter() - t_start, 1)},
+        "seed_selection": {"criterion": seeds.CRITERION, "seeds": seeds_list, "chosen": chosen,
+                           "candidates": {str(s): v for s, v in candidates.items()}},
+        "heldout": metrics, "dev": dev_metrics, "dev_examples": len(load_examples("dev")),
         "torch": torch.__version__, "files": {p.relative_to(out).as_posix(): p.stat().st_size
                                                for p in sorted(out.rglob("*")) if p.is_file() and p.name != "manifest.json"},
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=2, sort_keys=True))
-    print(json.dumps({"heldout": metrics, "dev": dev_metrics, "train_seconds": timing}, indent=2))
+    print(json.dumps({"heldout": metrics, "dev": dev_metrics, "train_seconds": manifest["train_seconds"]}, indent=2))
     return 0
 
 

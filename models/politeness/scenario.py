@@ -41,11 +41,19 @@ def own_examples() -> list[Labelled]:
     return [Labelled(str(t), int(lab), "own") for lab, texts in _spec()["examples"].items() for t in texts]
 
 
+def nlu_streams() -> str | None:
+    """Which draw of the NLU train split this model trains and is measured on (`nlu_random_streams`
+    in data/politeness/scenario.yaml; None = templates.yaml's own). Pinned to the draw the shipped
+    checkpoint was trained on, so an NLU retrain on another draw leaves it valid: its held-out
+    split stays free of its training texts (docs/politeness.md)."""
+    return _spec().get("nlu_random_streams")
+
+
 def nlu_examples(split: str) -> tuple[list[Labelled], str]:
     """(examples with a politeness label, a note on what happened)."""
     try:
         from models.nlu import dataset
-        exs = dataset.load_examples(split)
+        exs = dataset.load_examples(split, nlu_streams())
     except Exception as exc:  # noqa: BLE001 - another area's module: absent or mid-edit
         return [], f"NLU dataset unavailable ({type(exc).__name__}: {exc})"
     out = [Labelled(e.text, _relabel(e.text, int(e.politeness)), "nlu")
@@ -78,7 +86,7 @@ def nlu_hash() -> str | None:
     """The NLU dataset's own hash (models.nlu.dataset.data_hash), None when unavailable."""
     try:
         from models.nlu import dataset
-        return str(dataset.data_hash())
+        return str(dataset.data_hash(nlu_streams()))
     except Exception:  # noqa: BLE001
         return None
 
@@ -87,7 +95,7 @@ def data_hash() -> str:
     h = hashlib.sha256(OWN.read_bytes())
     try:
         from models.nlu import dataset
-        h.update(dataset.data_hash().encode())
+        h.update(dataset.data_hash(nlu_streams()).encode())
     except Exception:  # noqa: BLE001
         h.update(b"no-nlu")
     return h.hexdigest()
