@@ -15,7 +15,7 @@ seed: 20181105
 # an edit changes only that template's sentences; single = one stream through the whole file (any
 # edit redraws everything). The committed NLU checkpoint was trained on "single"; switch to
 # per_template with the next retrain that is shipped (docs/nlu.md).
-random_streams: per_template
+random_streams: single
 copies_per_template: 3      # surface-form samples per (template, slot value)
 noisy_fraction: 0.35        # extra noisy copies (fillers / text-speak / typos), relative to clean
 
