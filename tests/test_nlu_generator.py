@@ -88,8 +88,9 @@ def test_stream_seeds_are_stable() -> None:
 
 
 def test_single_stream_mode_is_the_old_generator_and_a_bad_mode_is_an_error(spec_and_train) -> None:
-    """random_streams: single (the draw the politeness checkpoint is pinned to) still draws from one stream: an
-    edit early in the file moves later templates' sentences there, not with per_template."""
+    """random_streams: single (the draw the politeness checkpoint is pinned to) still draws from
+    one stream: an edit early in the file moves later templates' sentences there, not with
+    per_template."""
     spec, _ = spec_and_train
     single = dict(spec, random_streams="single")
     edited = copy.deepcopy(single)
