@@ -13,9 +13,9 @@
 seed: 20181105
 # random_streams: per_template = every template draws from its own stream (seeded by its name), so
 # an edit changes only that template's sentences; single = one stream through the whole file (any
-# edit redraws everything). The committed NLU checkpoint was trained on "single"; switch to
-# per_template with the next retrain that is shipped (docs/nlu.md).
-random_streams: single
+# edit redraws everything). The committed NLU checkpoint is trained on per_template (issue 18,
+# fourth round); the politeness checkpoint keeps "single" (data/politeness/scenario.yaml).
+random_streams: per_template
 copies_per_template: 3      # surface-form samples per (template, slot value)
 noisy_fraction: 0.35        # extra noisy copies (fillers / text-speak / typos), relative to clean
 

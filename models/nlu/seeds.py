@@ -25,6 +25,8 @@ CRITERION = ("dev-only, lowest first: (wrong robot actions on dev_natural + wild
              "act+slots errors on dev_natural (every row) + wild_dev, act errors on the dev split, "
              "act+slots errors on the dev split, seed order); held-out and wild_test never looked at")
 DEV_SETS = ("dev_natural.yaml", "wild_dev.yaml")
+# the seeds of the shipped checkpoint's choice (make train runs it again: the same choice)
+SHIPPED_SEEDS = (7, 11, 13)
 
 
 def fit_seed(seed: int, fc: Any, out: Path) -> dict[str, float]:

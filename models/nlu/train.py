@@ -90,11 +90,11 @@ def _install(src: Path, out: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m models.nlu.train", description=__doc__.splitlines()[0])
     ap.add_argument("--out", type=Path, default=CHECKPOINT_DIR, help="checkpoint folder")
-    ap.add_argument("--seed", type=int, default=FitConfig.seed, help="the HRNN's seed (one candidate)")
+    ap.add_argument("--seed", type=int, default=None, help="train one HRNN seed only (no choice)")
     ap.add_argument("--seeds", type=_seed_list, default=None,
                     help="comma-separated HRNN seeds: train each, ship the one chosen on the dev sets "
-                         "(models/nlu/seeds.py; Snips is fitted once for all)")
-    ap.add_argument("--jobs", type=int, default=2, help="HRNN seeds trained at once (processes)")
+                         f"(models/nlu/seeds.py; Snips is fitted once for all; default {seeds.SHIPPED_SEEDS})")
+    ap.add_argument("--jobs", type=int, default=3, help="HRNN seeds trained at once (processes)")
     ap.add_argument("--snips-seed", type=int, default=SNIPS_SEED)
     ap.add_argument("--epochs", type=int, default=FitConfig.epochs)
     ap.add_argument("--quiet", action="store_true", help="no progress output")
@@ -102,7 +102,7 @@ def main(argv: list[str] | None = None) -> int:
                     help="plain HRNN act head (no MiniLM sentence embedding: the wide & deep ablation)")
     args = ap.parse_args(argv or [])
     torch.set_num_threads(1)
-    seeds_list = args.seeds or [args.seed]
+    seeds_list = args.seeds or ([args.seed] if args.seed is not None else list(seeds.SHIPPED_SEEDS))
     fc = FitConfig(seed=seeds_list[0], epochs=args.epochs, sentence_encoder=not args.no_encoder)
     grouped = load_grouped("train")
     train = [g.example for g in grouped]
