@@ -2,7 +2,8 @@
 pose-graph optimisation times, grid re-render time, map quality and ATE per run on the lab
 (stepped sim, odometry noise 0.03, the operator's route, 3 seeds), memory; then exploration
 of the lab in a live server (robot and wall seconds, coverage; capped). Run:
-`python -m benchmarks mapping` (or `python -m benchmarks.bench_mapping --no-explore`)."""
+`python -m benchmarks mapping` (or `python -m benchmarks.bench_mapping --no-explore`). The first 200
+robot s of exploration on 4 seeds (medians) come before the whole-lab run: one run alone is chaotic."""
 from __future__ import annotations
 
 import math
@@ -92,6 +93,37 @@ def explore_stepped(seed: int = 0, max_robot_s: float = 1500.0, tour: bool = Tru
         backend.shutdown()
 
 
+def explore_seeds(seeds=(0, 1, 2, 3), max_robot_s: float = 200.0, config=None) -> list[dict]:
+    """The first `max_robot_s` of exploration on several seeds (stepped sim, noise 0.03): one run
+    is chaotic (one early wrong snap decides its whole ATE), so compare settings on the median."""
+    from server.backends.base import Pose2D
+    from server.backends.sim import SimBackend
+    from server.mapping.evaluate import ate, coverage, map_quality
+    from server.mapping.simdrive import explore
+    from server.navigation.map_io import load_map
+    world, out = load_map(LAB), []
+    for seed in seeds:
+        backend = SimBackend(LAB, start=Pose2D(2.5, 2.5, 1.5708), odom_noise=0.03, seed=seed, time_scale=20.0)
+        try:
+            res = explore(backend, config=config, max_robot_s=max_robot_s)
+            s = res.session
+            grid = s.occupancy(name="explored")
+            q, e = map_quality(grid, world), ate(s.trajectory())
+            row = {"seed": seed, "coverage": coverage(grid, world, (2.5, 2.5)), "precision": q.precision,
+                   "recall": q.recall, "ate": e["rmse"], "closures": len(s.slam.graph.loops),
+                   "restarts": s.slam.stats.heading_restarts}
+        finally:
+            backend.shutdown()
+        out.append(row)
+        print(f"exploration seed {seed}, first {max_robot_s:.0f} robot s: coverage {row['coverage'] * 100:.1f} %, wall "
+              f"precision {row['precision']:.3f} recall {row['recall']:.3f}, ATE rmse {row['ate'] * 100:.1f} cm, "
+              f"{row['closures']} loop closures, {row['restarts']} heading restarts", flush=True)
+    med = {k: float(np.median([r[k] for r in out])) for k in ("coverage", "precision", "recall", "ate")}
+    print(f"exploration, {len(out)} seeds: median coverage {med['coverage'] * 100:.1f} %, precision "
+          f"{med['precision']:.3f}, recall {med['recall']:.3f}, ATE {med['ate'] * 100:.1f} cm", flush=True)
+    return out
+
+
 def tour_pairs(backend, grid, pose, timeout_wall: float = 240.0) -> None:
     """Every ordered pair of data/locations.yaml's departments on `grid` with the localizer
     on (the sim now runs in its own thread), as after POST /map: starts at `pose`."""
@@ -170,6 +202,7 @@ def main(argv: list[str] | None = None) -> int:
     if "--explore-only" not in argv:
         driven_runs()
     if "--no-explore" not in argv:
+        explore_seeds()
         explore_stepped(0)
         exploration()
     return 0

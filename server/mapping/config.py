@@ -36,6 +36,11 @@ class MatcherConfig:
     prior_from_var: float = 0.0    # 1: the prior also carries the estimate's accumulated variance (0: the step's alone)
     prior_cap_xy: float = 0.05     # m: ... at most this std dev of it
     prior_cap_theta: float = 0.02  # rad
+    heading_starts: int = 0        # ICP restarts either side of the predicted heading (0: off)
+    heading_step: float = 0.026    # rad between restarts
+    restart_tol: float = 0.015     # m: a return this close to a wall counts as fitting (restarts compared by it)
+    restart_gain: float = 1.25     # a restart wins when it fits this many times the returns of the prediction's ...
+    restart_extra: int = 5         # ... and at least this many more
 
 
 @dataclass

@@ -80,3 +80,26 @@ def icp(target: IcpTarget, points: np.ndarray, guess: np.ndarray, prior_info: np
         if abs(delta[0]) < 1e-4 and abs(delta[1]) < 1e-4 and abs(delta[2]) < 1e-4:
             break
     return IcpResult(pose, inliers, it, info_scan)
+
+
+def close_returns(target: IcpTarget, points: np.ndarray, normals: np.ndarray, pose: np.ndarray,
+                  tol: float, min_cos: float = 0.85) -> int:
+    """How many returns lie within `tol` of a target wall along its normal (and within
+    2·tol of a target point, normals compatible) at `pose`: the fit criterion the heading
+    restarts are compared by (no prior in it)."""
+    keep = np.hypot(normals[:, 0], normals[:, 1]) > 0.5
+    points, normals = points[keep], normals[keep]
+    if not len(points):
+        return 0
+    c, s = np.cos(pose[2]), np.sin(pose[2])
+    wp = np.stack([pose[0] + c * points[:, 0] - s * points[:, 1], pose[1] + s * points[:, 0] + c * points[:, 1]], axis=1)
+    dist, idx = target.tree.query(wp, distance_upper_bound=2 * tol)
+    ok = np.isfinite(dist)
+    if not ok.any():
+        return 0
+    i = np.where(ok, idx, 0)
+    rn = np.stack([c * normals[:, 0] - s * normals[:, 1], s * normals[:, 0] + c * normals[:, 1]], axis=1)
+    tn = target.normals[i]
+    r = np.abs(np.einsum("ij,ij->i", tn, wp - target.points[i]))
+    ok &= (np.abs(np.einsum("ij,ij->i", rn, tn)) >= min_cos) & (r <= tol)
+    return int(ok.sum())

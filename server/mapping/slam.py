@@ -19,7 +19,7 @@ from server.backends.base import LaserScan
 from server.mapping.config import MappingConfig
 from server.mapping.graph import PoseGraph, compose, relative
 from server.mapping.grid import LogOddsGrid
-from server.mapping.icp import IcpTarget, icp
+from server.mapping.icp import IcpTarget, close_returns, icp
 from server.mapping.loops import search
 from server.mapping.scans import ScanPoints, rotate, scan_to_points, transform
 
@@ -66,6 +66,7 @@ class SlamStats:
     optimise_ms: list[float] = field(default_factory=list)
     rebuild_ms: list[float] = field(default_factory=list)
     loop_tries: int = 0
+    heading_restarts: int = 0         # scans whose match came from a heading restart (matcher.heading_starts)
     depth_used: int = 0               # observations whose depth scan was merged
     loop_corrections_m: list[float] = field(default_factory=list)
     loop_offsets_m: list[float] = field(default_factory=list)   # accepted closures: match vs the estimate
@@ -146,8 +147,7 @@ class Slam:
                 # (capped: after a spin in an empty hall the prior would let a few returns turn it freely)
                 extra = np.minimum(self._var, np.array([mc.prior_cap_xy, mc.prior_cap_theta]) ** 2)
                 prior = 1.0 / (np.array([sxy ** 2, sxy ** 2, sth ** 2]) + mc.prior_from_var * extra[[0, 0, 1]])
-                res = icp(target, pts.hits, guess, np.diag(prior),
-                          sigma=mc.icp_sigma, max_dist=mc.icp_max_dist, normals=pts.hit_normals)
+                res = self._match(target, pts, guess, np.diag(prior))
                 pose = res.pose
                 self.stats.matched += 1
                 # the scan's information where it pins the pose (a corridor: only across it)
@@ -166,6 +166,29 @@ class Slam:
         # as it stands (the explorer, between re-renders) sees what was just scanned
         self.grid.insert(pose[None, :], [pts])
         return False
+
+    def _match(self, target: IcpTarget, pts: ScanPoints, guess: np.ndarray, prior: np.ndarray):
+        """ICP from the prediction; with `heading_starts`, also from headings either side of it
+        (the prior moved with them), and a restart is taken only when clearly more returns fit
+        their walls: ICP pairs only returns within `icp_max_dist`, so a heading a few degrees off
+        (after a blind turn) keeps the far returns unpaired and is never corrected by them."""
+        mc = self.config.matcher
+        res = icp(target, pts.hits, guess, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist, normals=pts.hit_normals)
+        if mc.heading_starts <= 0:
+            return res
+        base = close_returns(target, pts.hits, pts.hit_normals, res.pose, mc.restart_tol)
+        need, best = max(base * mc.restart_gain, base + mc.restart_extra), res
+        for k in range(1, mc.heading_starts + 1):
+            for sign in (-1.0, 1.0):
+                start = guess + np.array([0.0, 0.0, sign * k * mc.heading_step])
+                alt = icp(target, pts.hits, start, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist,
+                          normals=pts.hit_normals)
+                n = close_returns(target, pts.hits, pts.hit_normals, alt.pose, mc.restart_tol)
+                if n >= need:
+                    need, best = n + 1e-9, alt
+        if best is not res:
+            self.stats.heading_restarts += 1
+        return best
 
     def _local_target(self, guess: np.ndarray) -> IcpTarget | None:
         """The real-time matcher's target: the dense wall points of every node within

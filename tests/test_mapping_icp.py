@@ -1,0 +1,88 @@
+"""The real-time matcher's heading restarts (server/mapping/slam.py `_match`, no sim): a room
+seen by Pepper's three laser sectors from a pose whose predicted heading is 5 degrees off (a blind turn's odometry drift).
+ICP from the prediction pairs only the returns within `icp_max_dist`, so the far walls stay
+unpaired and the heading stays off; restarting ICP at headings either side finds the one where
+clearly more returns lie on their walls. With the true heading predicted, no restart wins."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from server.mapping.config import MappingConfig
+from server.mapping.icp import IcpTarget, close_returns
+from server.mapping.scans import ScanPoints
+from server.mapping.slam import Slam
+
+# an 8 x 6 m room: wall points every 1 cm with their normals
+_WALLS = [((0, 0), (8, 0)), ((8, 0), (8, 6)), ((8, 6), (0, 6)), ((0, 6), (0, 0))]
+
+
+def _room():
+    pts, nrm = [], []
+    for a, b in _WALLS:
+        n = int(math.hypot(b[0] - a[0], b[1] - a[1]) * 100) + 1
+        seg = np.linspace(a, b, n)
+        t = np.subtract(b, a) / math.hypot(b[0] - a[0], b[1] - a[1])
+        pts.append(seg)
+        nrm.append(np.tile([-t[1], t[0]], (n, 1)))
+    return np.vstack(pts), np.vstack(nrm)
+
+
+def _scan(pose: np.ndarray) -> ScanPoints:
+    """Pepper's lasers: front, left and right 60-degree sectors of 15 beams reaching 3 m, cast
+    on the room's walls (robot frame, with the walls' normals)."""
+    angles = np.r_[np.linspace(-0.52, 0.52, 15), np.linspace(1.05, 2.09, 15), np.linspace(-2.09, -1.05, 15)]
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    hits, normals = [], []
+    for a in angles:
+        d = np.array([math.cos(pose[2] + a), math.sin(pose[2] + a)])
+        best = None
+        for (x0, y0), (x1, y1) in _WALLS:
+            e = np.array([x1 - x0, y1 - y0], dtype=float)
+            m = np.array([d, -e]).T
+            if abs(np.linalg.det(m)) < 1e-9:
+                continue
+            r, u = np.linalg.solve(m, np.array([x0, y0]) - pose[:2])
+            if r > 0 and 0 <= u <= 1 and (best is None or r < best[0]):
+                best = (r, np.array([-e[1], e[0]]) / np.hypot(*e))
+        if best is not None and best[0] < 3.0:
+            r, n = best
+            hits.append([r * math.cos(a), r * math.sin(a)])
+            normals.append([c * n[0] + s * n[1], -s * n[0] + c * n[1]])
+    h, n = np.array(hits), np.array(normals)
+    return ScanPoints(h, np.zeros((0, 2)), h, n, n)
+
+
+TRUTH = np.array([5.5, 4.0, 0.8])    # 26 returns on two walls
+
+
+def _match(starts: int, heading_error: float):
+    cfg = MappingConfig()
+    cfg.matcher.heading_starts = starts
+    target = IcpTarget.build(*_room())
+    truth = TRUTH
+    pts = _scan(truth)
+    guess = truth + np.array([0.0, 0.0, heading_error])
+    prior = np.diag(1.0 / np.array([0.007, 0.007, 0.006]) ** 2)   # the step's own spread: odometry trusted
+    slam = Slam(cfg, (0.0, 0.0, 0.0))
+    res = slam._match(target, pts, guess, prior)
+    return res.pose - truth, slam.stats.heading_restarts, (target, pts)
+
+
+def test_a_heading_off_by_a_blind_turn_is_found_by_a_restart():
+    err, _, (target, pts) = _match(0, math.radians(5.0))
+    assert abs(err[2]) > math.radians(1.0)           # ICP alone keeps most of the odometry's error
+    err, restarts, _ = _match(2, math.radians(5.0))
+    assert restarts == 1
+    assert abs(err[2]) < math.radians(0.3) and math.hypot(err[0], err[1]) < 0.02, err
+
+
+def test_no_restart_wins_when_the_prediction_is_right():
+    err, restarts, (target, pts) = _match(2, 0.0)
+    assert restarts == 0 and abs(err[2]) < math.radians(0.1)
+    truth = TRUTH
+    # the fit criterion itself: every return on its wall at the truth, far fewer 1.5 degrees off
+    n = close_returns(target, pts.hits, pts.hit_normals, truth, 0.015)
+    assert n == len(pts.hits)
+    assert close_returns(target, pts.hits, pts.hit_normals, truth + [0, 0, math.radians(1.5)], 0.015) < 0.7 * n
