@@ -15,6 +15,10 @@ matcher:
                             #   prediction; exploration noise 0.03 seed 0, 200 robot s: ATE 30 -> 12 cm) -- off: it
                             #   breaks the Nav2 depot's spin + 2 m (wall precision 0.92 -> 0.60, ATE 2.1 -> 4.8 cm;
                             #   capped at 5 cm / 0.02 rad still 0.60), docs/mapping.md
+  heading_starts: 0         # ICP also restarted this many heading_steps (1.5 deg) either side of the prediction, a
+                            #   restart taken when clearly more returns fit their walls -- off: the Nav2 depot gains on 2 of
+                            #   3 seeds (ATE 2.1/7.7/7.0 -> 2.8/1.9/2.9 cm) but the driven lab route's seed 2 loses
+                            #   (3.6 -> 4.5 cm), exploration is within its seed-to-seed spread, and ICP costs 2x
 graph:
   odom_noise: 0.03          # odometry random walk (std per sqrt(m); theta per sqrt(m + rad)): the motion model of the
                             #   accumulated variance above and of the steps' between factors where the scans saw
