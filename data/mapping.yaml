@@ -29,6 +29,10 @@ loop:
   min_score: 0.55           # mean likelihood of the scan in the old submap
   max_std_xy: 0.06          # m: wider score surfaces (a corridor) are ambiguous: refused
   max_offset_m: 0.10        # m: a match farther than this from the current estimate is refused (a sliding match)
+  old_span_m: 0.0           # m of trajectory either side of the anchor whose nodes are the old map matched against (its
+                            #   own pass; 0: every old node near, from every pass -- then a revisit that snapped off is
+                            #   old map too and later closures confirm it: exploration, 200 robot s, seeds 0-3, 4 m:
+                            #   ATE 37.9/19.6/10.0/5.0 -> 12.9/19.6/6.6/9.6 cm; driven route and depot unchanged)
 explore:
   replan_period_s: 2.0      # robot s between frontier re-evaluations
   rerender_period_s: 15.0   # robot s: the frontiers may use a grid re-rendered this long ago (a re-render is O(all scans))

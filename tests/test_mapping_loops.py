@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import pytest
 
 from server.mapping.config import LoopConfig, MatcherConfig
 from server.mapping.graph import compose, relative
@@ -70,3 +71,42 @@ def test_drifted_revisit_is_closed_at_the_true_pose_when_the_drift_is_expected()
 def test_no_old_map_near_a_new_place_is_no_try():
     truth, est, travel, hits, dense = _trajectory(np.zeros(3))
     assert search(5, hits, dense, est, travel, np.zeros(len(truth)), LoopConfig(), MatcherConfig(), 3.0) is None
+
+
+
+def _moved(p: np.ndarray, dth: float, t: tuple[float, float], c: tuple[float, float] = (3.0, 2.0)) -> np.ndarray:
+    """`p` rotated by dth about `c` and shifted by `t` (map frame): a pass that snapped off."""
+    cs, sn = math.cos(dth), math.sin(dth)
+    x, y = p[0] - c[0], p[1] - c[1]
+    return np.array([c[0] + cs * x - sn * y + t[0], c[1] + sn * x + cs * y + t[1], p[2] + dth])
+
+
+@pytest.mark.parametrize("span, wrong", [(0.0, True), (3.0, False)])
+def test_a_revisit_that_snapped_off_is_not_confirmed_when_the_old_map_is_one_pass(span, wrong):
+    """A first pass along y = 2, a revisit whose estimate snapped 1.7 degrees and 8 cm off the
+    first pass (its nodes are old map too), then the new pass, which the front end placed on the
+    revisit's walls. Matched against every old node (span 0), the new node agrees with the
+    revisit: a closure 12 cm / 1.7 degrees off the truth at < 1 cm from the estimate (what
+    exploration showed). Matched against the anchor's own pass (`old_span_m`), it closes at the
+    true relative pose to the first pass, 11 cm from the estimate."""
+    first = [np.array([1.0 + 0.4 * i, 2.0, 0.0]) for i in range(11)]
+    revisit = [np.array([5.0 - 0.4 * i, 2.3, math.pi]) for i in range(11)]
+    new = [np.array([1.0 + 0.4 * i, 1.8, 0.0]) for i in range(9)]
+    truth = first + revisit + new
+    est = np.array(first + [_moved(p, 0.03, (0.0, 0.08)) for p in revisit + new])
+    travel = np.r_[0.4 * np.arange(11), 6.0 + 0.4 * np.arange(11), 14.0 + 0.4 * np.arange(9)]
+    hits = [_seen(p, 19) for p in truth]
+    dense = [_seen(p, 1) for p in truth]
+    k = len(truth) - 1
+    expected = np.cumsum(np.full(len(truth), 0.002))   # the gate allows the 30 cm window
+    tried = search(k, hits, dense, est, travel, expected, LoopConfig(old_span_m=span), MatcherConfig(), 3.0)
+    assert tried is not None and tried.closure is not None, tried
+    c = tried.closure
+    assert c.i < 11                                   # anchored on the first pass either way
+    rel_true = relative(truth[c.i], truth[k])
+    err_xy = float(np.hypot(*(c.rel[:2] - rel_true[:2])))
+    err_th = abs(math.remainder(c.rel[2] - rel_true[2], 2 * math.pi))
+    if wrong:
+        assert err_xy > 0.08 and err_th > 0.02 and tried.offset < 0.02
+    else:
+        assert err_xy < 0.02 and err_th < 0.005 and tried.offset > 0.08

@@ -61,6 +61,8 @@ class LoopConfig:
     offset_sigmas: float = 3.0     # ... or, when more, this many std devs of the drift the graph expects between the two
     max_offset_cap_m: float = 0.3  # ... but never more than this (the window)
     every_nodes: int = 2           # try a closure every this many new nodes
+    old_span_m: float = 0.0        # m of trajectory either side of the anchor whose nodes form the old map (one pass,
+                                   #   consistent in itself like the query; 0: every old node near, from every pass)
 
 
 @dataclass

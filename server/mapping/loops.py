@@ -59,12 +59,14 @@ def search(k: int, hits: list[np.ndarray], dense: list[np.ndarray], poses: np.nd
     d = np.hypot(poses[old, 0] - poses[k, 0], poses[old, 1] - poses[k, 1])
     if d.min() > lc.search_radius:
         return None
+    anchor = int(old[np.argmin(d)])
     near = old[d <= lc.submap_radius]
+    if lc.old_span_m > 0:   # the anchor's own pass only: earlier revisits may disagree with it
+        near = near[np.abs(travel[near] - travel[anchor]) <= lc.old_span_m]
     near = [int(i) for i in near if len(dense[i])]
     pts = query_points(hits, poses, travel, k, lc.query_span_m, lc.max_query_points)
     if not near or len(pts) < lc.min_points:
         return None
-    anchor = int(old[np.argmin(d)])
     half = max_range + lc.window_xy + 0.5
     fld, origin = points_field(np.vstack([transform(dense[i], poses[i]) for i in near]), poses[k], half,
                                mc.field_res, mc.sigma)
