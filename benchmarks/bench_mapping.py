@@ -61,27 +61,39 @@ def driven_runs(seeds=(0, 1, 2)) -> None:
     print(f"peak RSS so far {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 
+def _explore_lab(seed: int, max_robot_s: float, config=None):
+    """Exploration of the lab on a stepped sim (noise 0.03): (backend — the caller shuts it
+    down —, result, built grid, wall quality, ATE, coverage of the reachable free space)."""
+    from server.backends.base import Pose2D
+    from server.backends.sim import SimBackend
+    from server.mapping.evaluate import ate, coverage, map_quality
+    from server.mapping.simdrive import explore
+    from server.navigation.map_io import load_map
+    world = load_map(LAB)
+    backend = SimBackend(LAB, start=Pose2D(2.5, 2.5, 1.5708), odom_noise=0.03, seed=seed, time_scale=20.0)
+    try:
+        res = explore(backend, config=config, max_robot_s=max_robot_s)
+        grid = res.session.occupancy(name="explored")
+        return (backend, res, grid, map_quality(grid, world), ate(res.session.trajectory()),
+                coverage(grid, world, (2.5, 2.5)))
+    except BaseException:
+        backend.shutdown()
+        raise
+
+
 def explore_stepped(seed: int = 0, max_robot_s: float = 1500.0, tour: bool = True, config=None) -> None:
     """Exploration of the lab on a stepped sim (no server: deterministic, as fast as the CPU
     allows), then the saved map used for navigation with the localizer on: every ordered pair
     of the lab's departments."""
     import tempfile
-    from server.backends.base import Pose2D
-    from server.backends.sim import SimBackend
-    from server.mapping.evaluate import ate, coverage, map_quality
-    from server.mapping.simdrive import explore
     from server.navigation.map_io import load_map, save_map
-    world = load_map(LAB)
-    backend = SimBackend(LAB, start=Pose2D(2.5, 2.5, 1.5708), odom_noise=0.03, seed=seed, time_scale=20.0)
+    backend, res, grid, q, e, cov = _explore_lab(seed, max_robot_s, config)
     try:
-        res = explore(backend, config=config, max_robot_s=max_robot_s)
         s = res.session
-        grid = s.occupancy(name="explored")
-        q, e = map_quality(grid, world), ate(s.trajectory())
         odom = np.sqrt(np.mean(np.square(res.odom_errors))) if res.odom_errors else float("nan")
         print(f"exploration seed {seed} (stepped): {s.status} ({s.reason}), {res.robot_s:.0f} robot s in "
               f"{res.wall_s:.0f} wall s ({res.robot_s / res.wall_s:.1f}x, {res.robot_s / res.cpu_s:.1f}x per CPU s, load average {os.getloadavg()[0]:.1f}); coverage of the reachable free space "
-              f"{coverage(grid, world, (2.5, 2.5)) * 100:.1f} %; wall precision {q.precision:.3f} recall "
+              f"{cov * 100:.1f} %; wall precision {q.precision:.3f} recall "
               f"{q.recall:.3f}; ATE rmse {e['rmse'] * 100:.1f} cm max {e['max'] * 100:.1f} cm (raw odometry "
               f"{odom * 100:.1f} cm); {len(s.slam.graph.loops)} loop closures; {s.explorer.goals_reached} goals; "
               f"protection stops {res.protection_stops}", flush=True)
@@ -96,24 +108,13 @@ def explore_stepped(seed: int = 0, max_robot_s: float = 1500.0, tour: bool = Tru
 def explore_seeds(seeds=(0, 1, 2, 3), max_robot_s: float = 200.0, config=None) -> list[dict]:
     """The first `max_robot_s` of exploration on several seeds (stepped sim, noise 0.03): one run
     is chaotic (one early wrong snap decides its whole ATE), so compare settings on the median."""
-    from server.backends.base import Pose2D
-    from server.backends.sim import SimBackend
-    from server.mapping.evaluate import ate, coverage, map_quality
-    from server.mapping.simdrive import explore
-    from server.navigation.map_io import load_map
-    world, out = load_map(LAB), []
+    out = []
     for seed in seeds:
-        backend = SimBackend(LAB, start=Pose2D(2.5, 2.5, 1.5708), odom_noise=0.03, seed=seed, time_scale=20.0)
-        try:
-            res = explore(backend, config=config, max_robot_s=max_robot_s)
-            s = res.session
-            grid = s.occupancy(name="explored")
-            q, e = map_quality(grid, world), ate(s.trajectory())
-            row = {"seed": seed, "coverage": coverage(grid, world, (2.5, 2.5)), "precision": q.precision,
-                   "recall": q.recall, "ate": e["rmse"], "closures": len(s.slam.graph.loops),
-                   "restarts": s.slam.stats.heading_restarts}
-        finally:
-            backend.shutdown()
+        backend, res, grid, q, e, cov = _explore_lab(seed, max_robot_s, config)
+        backend.shutdown()
+        slam = res.session.slam
+        row = {"seed": seed, "coverage": cov, "precision": q.precision, "recall": q.recall, "ate": e["rmse"],
+               "closures": len(slam.graph.loops), "restarts": slam.stats.heading_restarts}
         out.append(row)
         print(f"exploration seed {seed}, first {max_robot_s:.0f} robot s: coverage {row['coverage'] * 100:.1f} %, wall "
               f"precision {row['precision']:.3f} recall {row['recall']:.3f}, ATE rmse {row['ate'] * 100:.1f} cm, "
