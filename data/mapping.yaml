@@ -15,6 +15,10 @@ matcher:
                             #   prediction; exploration noise 0.03 seed 0, 200 robot s: ATE 30 -> 12 cm) -- off: it
                             #   breaks the Nav2 depot's spin + 2 m (wall precision 0.92 -> 0.60, ATE 2.1 -> 4.8 cm;
                             #   capped at 5 cm / 0.02 rad still 0.60), docs/mapping.md
+  heading_starts: 0         # ICP also restarted this many heading_steps (1.5 deg) either side of the prediction, a
+                            #   restart taken when clearly more returns fit their walls -- off: the Nav2 depot gains on 2 of
+                            #   3 seeds (ATE 2.1/7.7/7.0 -> 2.8/1.9/2.9 cm) but the driven lab route's seed 2 loses
+                            #   (3.6 -> 4.5 cm), exploration is within its seed-to-seed spread, and ICP costs 2x
 graph:
   odom_noise: 0.03          # odometry random walk (std per sqrt(m); theta per sqrt(m + rad)): the motion model of the
                             #   accumulated variance above and of the steps' between factors where the scans saw
@@ -25,6 +29,10 @@ loop:
   min_score: 0.55           # mean likelihood of the scan in the old submap
   max_std_xy: 0.06          # m: wider score surfaces (a corridor) are ambiguous: refused
   max_offset_m: 0.10        # m: a match farther than this from the current estimate is refused (a sliding match)
+  old_span_m: 0.0           # m of trajectory either side of the anchor whose nodes are the old map matched against (its
+                            #   own pass; 0: every old node near, from every pass -- then a revisit that snapped off is
+                            #   old map too and later closures confirm it: exploration, 200 robot s, seeds 0-3, 4 m:
+                            #   ATE 37.9/19.6/10.0/5.0 -> 12.9/19.6/6.6/9.6 cm; driven route and depot unchanged)
 explore:
   replan_period_s: 2.0      # robot s between frontier re-evaluations
   rerender_period_s: 15.0   # robot s: the frontiers may use a grid re-rendered this long ago (a re-render is O(all scans))
