@@ -12,6 +12,7 @@ to measure a real robot's network instead: then only the read-only calls are tim
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import time
@@ -101,13 +102,15 @@ def _nav(runs: int, scale: float = 4.0) -> None:
             while not goal.wait(0.05) and time.perf_counter() - t0 < 120:
                 x, y, th = proc.inspector().truePosition()
                 clearance = min(clearance, box_clearance(Pose2D(x, y, th), box))
-            results.append((goal.status, round(clearance, 3), round(time.perf_counter() - t0, 1), goal.reason))
+            results.append((goal.status, round(clearance, 3), round(time.perf_counter() - t0, 1), goal.reason,
+                            os.getloadavg()[0], backend.timing_details().get("robot_clock_rate")))
             nav.shutdown()
             backend.shutdown()
     ok = sum(1 for r in results if r[0] == "succeeded" and r[1] > 0)
     print(f"depth-obstacle corridor drive (x{scale:g}): {ok}/{runs} arrived without touching the box", flush=True)
     for r in results:
-        print(f"  {r[0]:<9} clearance {r[1]:6.3f} m  {r[2]:5.1f} s wall  {r[3] or ''}", flush=True)
+        print(f"  {r[0]:<9} clearance {r[1]:6.3f} m  {r[2]:5.1f} s wall  load {r[4]:.1f}  robot clock rate "
+              f"{r[5]}  {r[3] or ''}", flush=True)
 
 
 def _speech_stop(runs: int) -> None:
@@ -189,32 +192,37 @@ def _tour(localizer_source: str, scale: float = 4.0) -> None:
         nav = Navigator(backend, load_map(root / "data" / "maps" / "lab.yaml"), config)
         nav.start()
         insp, t_start = proc.inspector(), backend.time()
-        here, todo, worst, done = first["id"], list(itertools.permutations(by_id, 2)), [], 0
+        here, todo, worst, worst_odom, done = first["id"], list(itertools.permutations(by_id, 2)), [], [], 0
         try:
             while todo:
                 pair = next((p for p in todo if p[0] == here), todo[0])
                 for target in ([pair[0]] if pair[0] != here else []) + [pair[1]]:
                     loc = by_id[target]
                     goal = nav.go_to_pose(Pose2D(loc["x"], loc["y"], loc["theta"]), Goal(kind="navigate", target={}))
-                    errors, deadline = [0.0], time.monotonic() + 600 / scale
+                    errors, vs_odom, deadline = [0.0], [0.0], time.monotonic() + 600 / scale
                     length, last = 0.0, insp.truePosition()
                     while not goal.wait(0.05) and time.monotonic() < deadline:
-                        est = nav.localizer.pose(backend.get_robot_position())
-                        truth = insp.truePosition()
+                        odom = backend.get_robot_position()
+                        est = nav.localizer.pose(odom)
+                        truth = insp.truePosition()   # a later read: up to ~10 cm of it is the robot's motion
                         errors.append(math.hypot(est.x - truth[0], est.y - truth[1]) * 100)
+                        vs_odom.append(math.hypot(est.x - odom.x, est.y - odom.y) * 100)   # exact odometry
                         length, last = length + math.dist(truth[:2], last[:2]), truth
                 x, y, th = insp.truePosition()
                 loc = by_id[pair[1]]
                 dth = math.degrees(abs((th - loc["theta"] + math.pi) % (2 * math.pi) - math.pi))
                 worst.append(max(errors))
+                worst_odom.append(max(vs_odom))
                 done += goal.status == "succeeded"
                 print(f"  {pair[0]:>10} -> {pair[1]:<10} {goal.status:9} {goal.elapsed_s:6.1f} s  {length:5.1f} m  "
-                      f"max {max(errors):5.1f} cm  {math.hypot(x - loc['x'], y - loc['y']):.3f} m / {dth:.1f} deg"
+                      f"max {max(errors):5.1f} cm (vs odometry {max(vs_odom):5.1f})  {math.hypot(x - loc['x'], y - loc['y']):.3f} m / {dth:.1f} deg"
                       f"  {goal.reason or ''}", flush=True)
                 todo.remove(pair)
                 here = pair[1]
             print(f"  {done}/12 arrived; max estimate error per pair, cm: median {np.median(worst):.1f}, "
-                  f"max {max(worst):.1f}; control loop {nav.cycles / max(backend.time() - t_start, 1e-9):.1f} cycles/robot s "
+                  f"max {max(worst):.1f}; against the exact odometry median {np.median(worst_odom):.1f}, "
+                  f"max {max(worst_odom):.1f}; load {os.getloadavg()[0]:.1f}; "
+                  f"robot clock {backend.timing_details()}; control loop {nav.cycles / max(backend.time() - t_start, 1e-9):.1f} cycles/robot s "
                   f"(the fake has no lockstep)", flush=True)
         finally:
             nav.shutdown()
