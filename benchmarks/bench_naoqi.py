@@ -73,7 +73,7 @@ def _depth(backend, seconds: float = 4.0) -> None:
         backend._call("ALVideoDevice", "unsubscribe", handle)
 
 
-def _nav(runs: int, scale: float = 4.0) -> None:
+def _nav(runs: int, scale: float = 4.0, old_stamps: bool = False) -> None:
     """The depth-obstacle corridor drive of tests/test_naoqi_nav.py, driven to the end N times."""
     import math
 
@@ -90,6 +90,7 @@ def _nav(runs: int, scale: float = 4.0) -> None:
     for _ in range(runs):
         with FakeRobotProcess(start=(3.0, 6.0, 0.0), time_scale=scale) as proc:
             backend = NaoqiBackend(proc.url, start=Pose2D(3.0, 6.0, 0.0), time_scale=scale)
+            backend._clock_probes = not old_stamps   # --old-stamps: mapped by their smallest age (before)
             backend.start()
             config = NavConfig.load()
             config.costmap.obstacle_layer.source = "depth"
@@ -155,7 +156,7 @@ def _speech_stop(runs: int) -> None:
     _stats("spotted 'stop' -> stopMove on robot", on_robot)
 
 
-def _tour(localizer_source: str, scale: float = 4.0) -> None:
+def _tour(localizer_source: str, scale: float = 4.0, old_stamps: bool = False) -> None:
     """All 12 ordered department pairs on the fake NAOqi robot (lab map), chained, with the depth
     virtual laser over qi as the obstacle layer's source and `localizer_source` for AMCL ("depth":
     the paper's depth-only setup; "laser": the lasers plus the depth scan as a second input).
@@ -188,6 +189,7 @@ def _tour(localizer_source: str, scale: float = 4.0) -> None:
           "from -> to, robot s, m driven (last leg), max estimate error cm, final error m / deg", flush=True)
     with FakeRobotProcess(start=start, time_scale=scale) as proc:
         backend = NaoqiBackend(proc.url, start=Pose2D(*start), time_scale=scale)
+        backend._clock_probes = not old_stamps
         backend.start()
         nav = Navigator(backend, load_map(root / "data" / "maps" / "lab.yaml"), config)
         nav.start()
@@ -259,6 +261,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="the 12 department pairs, obstacle layer on depth; localizer on depth / lasers + depth")
     ap.add_argument("--speech", type=int, default=10, help="spotted 'stop' -> stop accepted, N times (0: skip)")
     ap.add_argument("--scale", type=float, default=4.0, help="time scale of the fake robot for --nav and --tour")
+    ap.add_argument("--old-stamps", action="store_true",
+                    help="map the robot's stamps by their smallest age, not the sampled robot clock (the way before)")
     ap.add_argument("--skip-calls", action="store_true", help="skip the call latencies (only --nav/--tour/--speech)")
     args = ap.parse_args(argv or [])
     from server.backends.naoqi import NaoqiBackend
@@ -277,11 +281,11 @@ def main(argv: list[str] | None = None) -> int:
         _calls(args.n)
     if args.tour:
         for source in (["depth", "laser"] if args.tour == "both" else [args.tour]):
-            _tour(source, args.scale)
+            _tour(source, args.scale, args.old_stamps)
     if args.speech:
         _speech_stop(args.speech)
     if args.nav:
-        _nav(args.nav, args.scale)
+        _nav(args.nav, args.scale, args.old_stamps)
     return 0
 
 

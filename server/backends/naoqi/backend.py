@@ -83,10 +83,8 @@ class NaoqiBackend(MotionPart, LedsAndSpeechPart, SensorsPart, SafetyPart, LifeP
         super().start()
         self._refresh_quietly()   # /robot and the first motion command see the condition at once
         self._start_watcher()
-        self._start_clock()
 
     def shutdown(self) -> None:
-        self._stop_clock()
         self._stop_watcher()
         super().shutdown()
 

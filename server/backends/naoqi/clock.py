@@ -105,39 +105,26 @@ class RobotClock:
 
 class RobotClockPart:
     """The backend's clock samples (one insertData + getTimestamp each): before a stamp is mapped
-    when the last sample is older than the data's request, and every `clock_period` robot s (the rate)."""
+    when the last sample is older than the data's request, and with every condition read (the rate)."""
     _time_scale: float
     _status: str
 
-    def _init_clock(self, period: float = 0.5) -> None:
+    def _init_clock(self) -> None:
         self._robot_clock = RobotClock()
-        self._clock_period = float(period)
         self._clock_probes = True        # False: this robot has no usable ALMemory time stamps
         self._clock_n = 0
         self._clock_sampling = threading.Lock()
-        self._clock_stop = threading.Event()
-        self._clock_thread: threading.Thread | None = None
 
-    def _start_clock(self) -> None:
-        self._clock_stop.clear()
-        self._clock_thread = threading.Thread(target=self._clock_loop, name="naoqi-clock", daemon=True)
-        self._clock_thread.start()
-
-    def _stop_clock(self) -> None:
-        self._clock_stop.set()
-        if self._clock_thread is not None:
-            self._clock_thread.join(timeout=2.0)
-
-    def _clock_loop(self) -> None:
-        while self._clock_probes and not self._clock_stop.is_set():
-            try:
-                if self._status == "ok":   # (not health(): that reads the whole condition)
-                    self.sample_robot_clock()
-            except BackendUnavailable:
-                pass   # the link's own loss detection reports it
-            except Exception:  # the sampler must outlive a bad answer
-                log.exception("sampling the robot's clock failed")
-            self._clock_stop.wait(self._clock_period / self._time_scale)
+    def _sample_clock_quietly(self) -> None:
+        """The condition watcher's (safety.py) every-0.5-robot-s sample, for the clock's rate."""
+        if not self._clock_probes or self._status != "ok":
+            return
+        try:
+            self.sample_robot_clock()
+        except BackendUnavailable:
+            pass   # the link's own loss detection reports it
+        except Exception:  # the watcher must outlive a bad answer
+            log.exception("sampling the robot's clock failed")
 
     def sample_robot_clock(self) -> bool:
         """One bracketed sample of the robot's clock; False if the robot gives none."""
