@@ -55,8 +55,11 @@ def mapped(tmp_path_factory):
         traj = s.get("/mapping/trajectory").json()["trajectory"]
         saved = s.post("/mapping/save", json={"name": "lab_built"}).json()
         ended = s.delete("/mapping").json()
+        # The recording runs until DELETE; scans after the GET above can still move poses
+        # (a late closure), so the offline replay is compared with the ended session's poses.
+        final_traj = s.get("/mapping/trajectory").json()["trajectory"]
         yield {"server": s, "health": health, "robot": robot, "session": session, "traj": traj, "saved": saved, "ended": ended,
-               "maps": maps}
+               "final_traj": final_traj, "maps": maps}
 
 
 def test_no_map_means_no_navigation(mapped):
@@ -148,7 +151,7 @@ def test_offline_from_the_recording_gives_the_same_poses(mapped, tmp_path):
     assert run.returncode == 0, run.stderr
     import json
     offline = json.loads(traj.read_text())
-    online = mapped["traj"]
+    online = mapped["final_traj"]
     assert len(offline) == len(online)
     worst = max(math.hypot(a["x"] - b["x"], a["y"] - b["y"]) for a, b in zip(online, offline))
     print(f"{len(online)} poses, worst online/offline difference {worst * 1000:.3f} mm")
