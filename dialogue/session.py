@@ -160,11 +160,13 @@ class Session:
             return self.flow.on_event("connection_lost") if was else []
 
     # --- one turn ------------------------------------------------------------------------------
-    def turn(self, text: str, heard: dict[str, Any] | None = None) -> dict[str, Any]:
+    def turn(self, text: str, heard: dict[str, Any] | None = None,
+             nlu: dict[str, Any] | None = None) -> dict[str, Any]:
         """Handle one utterance; returns the turn record (also logged). `heard`: the recogniser's
-        account of a spoken utterance (text, confidence, timings, source), kept in the record."""
+        account of a spoken utterance (text, confidence, timings, source), kept in the record;
+        `nlu`: this session's NLU result for `text` when the caller already has it."""
         text = str(text).strip()
-        nlu = self.nlu(text)
+        nlu = nlu if nlu is not None else self.nlu(text)
         feats = self.features(text)
         dop = float(feats.get("dop", 0.0))
         politeness = max(-1, min(1, int(feats.get("politeness", 0))))  # the model's class

@@ -77,23 +77,28 @@ class Hearing:
                                    "the robot was speaking (only 'stop' is listened for)", speech_end)
         elif self._is_own_voice(text):
             record = self._ignored(heard, "the robot's own words", speech_end)
-        elif self._unsure(heard, text, res["confidence"]):
-            record = self.session.ask_repeat(self._timed(heard, speech_end))
         else:
-            record = self.session.turn(text, heard=self._timed(heard, speech_end))
+            unsure, understood = self._unsure(heard, text, res["confidence"])
+            if unsure:
+                record = self.session.ask_repeat(self._timed(heard, speech_end))
+            else:       # the NLU result the joint confidence came from: not computed twice
+                record = self.session.turn(text, heard=self._timed(heard, speech_end), nlu=understood)
         heard["end_to_done_ms"] = round((time.monotonic() - speech_end) * 1000.0, 1)
         return record
 
-    def _unsure(self, heard: dict[str, Any], text: str, confidence: float) -> bool:
+    def _unsure(self, heard: dict[str, Any], text: str,
+                confidence: float) -> tuple[bool, dict[str, Any] | None]:
         """Below `min_confidence` by the joint confidence (recogniser × the session's NLU,
-        data/asr.yaml), which goes into the heard record beside the recogniser's own."""
+        data/asr.yaml), which goes into the heard record beside the recogniser's own; also the
+        NLU result it used (None when the NLU was not asked), for the turn to reuse."""
         nlu = getattr(self.session, "nlu", None)
-        nlu_conf = None
+        understood = nlu_conf = None
         if self.rec.nlu_weight > 0 and callable(nlu):
-            nlu_conf = (nlu(text) or {}).get("confidence")
+            understood = nlu(str(text).strip())
+            nlu_conf = (understood or {}).get("confidence")
             heard["nlu_confidence"] = nlu_conf
         heard["joint_confidence"] = self.rec.joint_confidence(confidence, nlu_conf)
-        return heard["joint_confidence"] < self.rec.min_confidence
+        return heard["joint_confidence"] < self.rec.min_confidence, understood
 
     @staticmethod
     def _timed(heard: dict[str, Any], speech_end: float) -> dict[str, Any]:

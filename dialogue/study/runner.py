@@ -50,12 +50,13 @@ class StudySession(Session):
         super().__init__(*args, **kwargs)
         self.log = _EntryLog(self.log)
 
-    def turn(self, text: str, heard: dict[str, Any] | None = None) -> dict[str, Any]:
+    def turn(self, text: str, heard: dict[str, Any] | None = None,
+             nlu: dict[str, Any] | None = None) -> dict[str, Any]:
         """A turn that arrives after the condition ended (a recognition still running when the
         operator pressed "end") must not move the robot or reach the next session's pages."""
         if self.ended:
             return {"type": "heard", "ignored": "the condition had ended", "user": text, "heard": heard}
-        return super().turn(text, heard)
+        return super().turn(text, heard, nlu)
 
     def ask_repeat(self, heard: dict[str, Any]) -> dict[str, Any]:
         if self.ended:
