@@ -85,13 +85,9 @@ def test_issue_17_laptop_callback_refused_relay_on_the_robot_works():
     sim = PepperSim(room_mask(), 0.05, (0.0, 0.0, 0.0), start=(2.0, 2.0, 0.0))
     fake = FakeNaoqiRobot(sim, audio_local_clients=("PolinavAudioRelay",))
     url = fake.listen("tcp://127.0.0.1:0")
-    relay = subprocess.Popen([sys.executable, str(ROOT / "server/backends/naoqi/audio_relay.py"), "--qi-url", url],
-                             stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
-                             env={**os.environ, "QI_LOG_LEVEL": "warning", "PYTHONUNBUFFERED": "1"})
+    relay, _ = _relay(url)
     mic = None
     try:
-        lines = [relay.stdout.readline() for _ in range(3)]      # qi may print a warning first
-        assert any("relay running" in line for line in lines), lines
         mic = NaoqiMicrophone(url, sim.time, mode="direct")
         with pytest.raises(RuntimeError, match="Can't find service: PolinavMicrophone"):
             mic._session = qi.Session()
@@ -120,3 +116,57 @@ def test_the_callback_listens_where_the_robot_can_reach_it():
     url = callback_listen_url("tcp://192.0.2.10:9559")       # TEST-NET: the route is chosen, nothing sent
     if url is not None:                                       # (None only on a machine without a route)
         assert url.startswith("tcp://") and url.endswith(":0") and not url.startswith("tcp://127.")
+
+
+def _relay(url: str, *extra: str) -> tuple[subprocess.Popen, str]:
+    """audio_relay.py started "on the robot" (a process beside the fake): (process, its banner)."""
+    proc = subprocess.Popen([sys.executable, str(ROOT / "server/backends/naoqi/audio_relay.py"), "--qi-url", url, *extra],
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True,
+                            env={**os.environ, "QI_LOG_LEVEL": "warning", "PYTHONUNBUFFERED": "1"})
+    lines = []
+    while not lines or "relay running" not in lines[-1]:    # qi may print warnings first
+        lines.append(proc.stdout.readline())
+        assert lines[-1], lines                               # it ended without starting
+    return proc, lines[-1]
+
+
+def _advertised(url: str) -> list[str]:
+    """The relay's endpoints as the robot's service directory gives them to the laptop."""
+    client = qi.Session()
+    client.connect(url)
+    try:
+        info = next(s for s in client.services() if s["name"] == "PolinavAudioRelay")
+        return [e for e in info["endpoints"] if e.startswith("tcp://")]
+    finally:
+        client.close()
+
+
+def test_the_relay_advertises_an_address_the_laptop_can_reach(robot):
+    """Registered without a listen address, qi advertises the relay at 127.0.0.1 only — on a real
+    robot the laptop's own loopback. It listens on every interface by default, so the directory
+    also hands out the robot's network address (here this machine's), and that one accepts a
+    connection; `--listen` chooses the address."""
+    import socket
+    from urllib.parse import urlsplit
+    from server.backends.naoqi.audio import callback_listen_url
+    fake, url, sim = robot
+    own = callback_listen_url("tcp://192.0.2.10:9559")       # this machine's address off loopback
+    if own is None:
+        pytest.skip("this machine has no network address besides loopback")
+    host = urlsplit(own).hostname
+    proc, banner = _relay(url)
+    try:
+        endpoints = _advertised(url)
+        outside = [e for e in endpoints if not urlsplit(e).hostname.startswith("127.")]
+        assert f"tcp://{host}:" in " ".join(outside), (endpoints, banner)
+        with socket.create_connection((host, urlsplit(outside[0]).port), timeout=5):
+            pass
+    finally:
+        proc.terminate()
+        proc.wait(10)
+    proc, banner = _relay(url, "--listen", "tcp://127.0.0.1:0")
+    try:
+        assert all(urlsplit(e).hostname == "127.0.0.1" for e in _advertised(url)), banner
+    finally:
+        proc.terminate()
+        proc.wait(10)

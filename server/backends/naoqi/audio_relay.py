@@ -14,6 +14,12 @@ Copy it to the robot and start it there (NAOqi 2.5: Python 2.7 and its qi; 2.9: 
     scp server/backends/naoqi/audio_relay.py nao@PEPPER_IP:
     ssh nao@PEPPER_IP python audio_relay.py            # --qi-url tcp://127.0.0.1:9559 by default
 
+The laptop reaches the relay by the endpoints it registers with NAOqi's service directory. Unasked,
+qi listens on tcp://127.0.0.1:0 only, which the laptop cannot reach (its 127.0.0.1 is itself), so the
+relay listens on every interface (`--listen tcp://0.0.0.0:0`: qi then advertises each of the robot's
+addresses, the one the laptop reaches it by among them); give `--listen tcp://ADDRESS:PORT` to
+choose one (a firewall's open port, one interface).
+
 then start the server with POLINAV_NAOQI_MICROPHONE=relay (or auto). Only the standard library
 and qi: nothing to install on the robot. Python 2.7 and 3 alike (no f-strings, no annotations).
 """
@@ -30,6 +36,7 @@ import qi
 NAME = "PolinavAudioRelay"
 RATE = 16000
 KEEP_SAMPLES = 20 * RATE
+LISTEN = "tcp://0.0.0.0:0"       # every interface: qi advertises each address (not only 127.0.0.1)
 
 
 class AudioRelay(object):
@@ -86,9 +93,12 @@ else:
 def main(argv=None):
     ap = argparse.ArgumentParser(description="polinav's audio relay (run it on the robot)")
     ap.add_argument("--qi-url", default="tcp://127.0.0.1:9559", help="the robot's NAOqi (on the robot)")
+    ap.add_argument("--listen", default=LISTEN, help="where the laptop connects to the relay (default: "
+                    "every interface, so qi advertises the robot's own addresses, not only 127.0.0.1)")
     args = ap.parse_args(argv)
     session = qi.Session()
     session.connect(args.qi_url)
+    session.listen(args.listen)
     relay = RelayService()
     session.registerService(NAME, relay)
     audio = session.service("ALAudioDevice")
@@ -97,7 +107,7 @@ def main(argv=None):
     done = threading.Event()
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: done.set())
-    print("polinav audio relay running on " + args.qi_url)
+    print("polinav audio relay running on " + args.qi_url + ", reachable at " + " ".join(session.endpoints()))
     sys.stdout.flush()
     try:
         while not done.is_set():
