@@ -19,7 +19,7 @@ import numpy as np
 from dialogue.asr.audio import read_wav
 from dialogue.asr.engines import ENGINES, words_only
 from dialogue.asr.recognizer import Recognizer, StopSpotter, load_config
-from dialogue.asr.spoken import CONDITIONS, OUT, load_manifest, render
+from dialogue.asr.spoken import CONDITIONS, OUT, VOICES, load_manifest, render, set_items
 
 SPLITS = ("dev", "heldout")
 
@@ -101,7 +101,8 @@ def evaluate_engine(rec: Recognizer, out: Path, conditions: list[str], sample: i
         per_split = {split: _recognise(rec, out, split, cond, n) for split in splits}
         stop = stop_rate(rec, out, cond, score, n) if with_stop else {"stop": float("nan"), "stop_n": 0}
         false = sum((r["false_stops"] for r in per_split.values()), [])
-        for split, runs in [*per_split.items(), ("all", _merge(per_split.values()))]:
+        both = [("all", _merge(per_split.values()))] if len(per_split) > 1 or with_stop else []
+        for split, runs in [*per_split.items(), *both]:
             rows.append(_summary(rec, cond, split, runs, score, stop, false if split == "all" else runs["false_stops"]))
             print(_row(rows[-1]), flush=True)
     return rows
@@ -235,6 +236,22 @@ def kws_sweep(out: Path, thresholds: list[float], cond: str = "clean") -> list[d
     return rows
 
 
+def rendered_set(path: Path, root: Path, voices: tuple[str, ...], variants: int,
+                 conditions: list[str]) -> tuple[Path, list[str]]:
+    """A YAML text set rendered once into root/<name>-<hash of its bytes, voices, variants>/set/
+    (ValueError naming a bad row or voice before anything is rendered): (that folder, ["set"])."""
+    import hashlib
+    raw = Path(path).read_bytes()
+    items = set_items(Path(path), variants, voices)
+    if not items:
+        raise ValueError(f"{path}: no examples to score")
+    tag = hashlib.sha256(raw + repr((voices, variants)).encode()).hexdigest()[:12]
+    out = root / f"{Path(path).stem}-{tag}"
+    if not all((out / "set" / c).is_dir() for c in conditions) or not (out / "set" / "manifest.jsonl").exists():
+        render(out, ["set"], variants, tuple(conditions), items_of={"set": items})
+    return out, ["set"]
+
+
 def _row(r: dict[str, Any]) -> str:
     stop = (f"stop {r['stop']:5.1f} of {r['stop_n']} (quick {r.get('stop_quick', 0):5.1f}, bare {r.get('stop_bare', 0)})  "
             if r["split"] == "all" else "")
@@ -268,9 +285,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--out", type=Path, default=OUT, help="the spoken sets (rendered when missing)")
     p.add_argument("--engines", nargs="+", default=["whisper"], choices=sorted(ENGINES),
                    help="default: whisper only (faster-whisper and sphinx are the measured alternatives)")
-    p.add_argument("--conditions", nargs="+", default=list(CONDITIONS), choices=list(CONDITIONS))
-    p.add_argument("--sample", type=int, default=30, help="utterances per split (and stop renderings) "
-                   "in noisy conditions (0 = all)")
+    p.add_argument("--conditions", nargs="+", default=None, choices=list(CONDITIONS),
+                   help="default: all five (with --set: clean)")
+    p.add_argument("--sample", type=int, default=None, help="utterances per split (and stop renderings) "
+                   "in noisy conditions (0 = all; default 30, with --set all)")
+    p.add_argument("--set", type=Path, default=None, metavar="PATH",
+                   help="score this YAML text set (the hand-written splits' format, e.g. a sealed blind "
+                        "set) spoken instead of the held-out and dev splits: rendered into OUT/sets/")
+    p.add_argument("--voices", nargs="+", default=list(VOICES), choices=list(VOICES),
+                   help="with --set: the espeak-ng voices its renderings cycle through")
+    p.add_argument("--variants", type=int, default=1, help="with --set: renderings per utterance")
     p.add_argument("--sample-clean", type=int, default=0, help="utterances per split in the clean condition (0 = all)")
     p.add_argument("--hotwords", default=None, help="faster-whisper: bias towards these words (docs/speech.md)")
     p.add_argument("--no-stop", action="store_true", help="skip the stop set")
@@ -286,7 +310,16 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--compare-confidence", type=float, default=None, metavar="T",
                    help="also count asked / wrong with the recogniser's confidence alone at T (the rule before the joint one)")
     args = p.parse_args(argv)
-    if not all((args.out / s / "manifest.jsonl").exists() for s in (*SPLITS, "stop")):
+    conditions = args.conditions or (["clean"] if args.set else list(CONDITIONS))
+    sample = args.sample if args.sample is not None else (0 if args.set else 30)
+    if args.set is not None:
+        try:
+            out, splits = rendered_set(args.set, args.out / "sets", tuple(args.voices), args.variants, conditions)
+        except (OSError, ValueError, RuntimeError) as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        args.out, args.splits, args.no_stop = out, splits, True
+    elif not all((args.out / s / "manifest.jsonl").exists() for s in (*SPLITS, "stop")):
         try:
             render(args.out, [*SPLITS, "stop"])
         except RuntimeError as exc:
@@ -299,7 +332,8 @@ def main(argv: list[str] | None = None) -> int:
     global _JUDGE
     _JUDGE = score.judge
     rows = []
-    print("speech (spoken held-out + dev, espeak-ng renderings): figures from speech, (from text)")
+    what = f"the set {args.set}" if args.set else "held-out + dev"
+    print(f"speech (spoken {what}, espeak-ng renderings): figures from speech, (from text)")
     for name in args.engines:
         config = {**load_config(), **({} if args.compare_confidence is None else
                                       {"compare_min_confidence": args.compare_confidence})}
@@ -314,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         load_s = rec.load()
         print(f"{name}: loaded in {load_s:.2f} s", flush=True)
-        rows += evaluate_engine(rec, args.out, args.conditions, args.sample, score, args.sample_clean,
+        rows += evaluate_engine(rec, args.out, conditions, sample, score, args.sample_clean,
                                 not args.no_stop, tuple(args.splits))
         if args.json:
             args.json.write_text(json.dumps(rows, indent=1))

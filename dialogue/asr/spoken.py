@@ -54,10 +54,23 @@ def espeak(text: str, voice: str, rate: int, pitch: int) -> np.ndarray:
     return read_wav(done.stdout)
 
 
-def variant(i: int, k: int = 0) -> tuple[str, int, int]:
+def variant(i: int, k: int = 0, voices: tuple[str, ...] = VOICES) -> tuple[str, int, int]:
     """Voice, rate and pitch of rendering k of utterance i: every combination is used evenly."""
     n = i * 7 + k * 13
-    return VOICES[n % len(VOICES)], RATES[(n // len(VOICES)) % len(RATES)], PITCHES[(n // 12) % len(PITCHES)]
+    return voices[n % len(voices)], RATES[(n // len(voices)) % len(RATES)], PITCHES[(n // 12) % len(PITCHES)]
+
+
+def set_items(path: Path, variants: int = 1, voices: tuple[str, ...] = VOICES) -> list[Item]:
+    """Every row of a YAML text set in the hand-written splits' format (`examples: [[text, act,
+    slots, politeness], ...]`, e.g. a sealed blind set), validated by the NLU's own reader (a bad
+    row raises ValueError naming it); all rows, also those the generator produces."""
+    from models.nlu.dataset import _hand_written
+    unknown = sorted(set(voices) - set(VOICES))
+    if unknown or not voices:
+        raise ValueError(f"--voices: unknown espeak-ng voice(s) {unknown}; known: {list(VOICES)}")
+    return [Item(f"{i:04d}" + (f"_{k}" if variants > 1 else ""), ex.text, ex.act, dict(ex.slots),
+                 ex.politeness, *variant(i, k, voices))
+            for i, ex in enumerate(_hand_written(Path(path))) for k in range(variants)]
 
 
 def split_items(split: str, variants: int = 1) -> list[Item]:
@@ -113,12 +126,14 @@ def add_noise(clean: np.ndarray, kind: str, snr_db: float, rng: np.random.Genera
     return np.round(y).astype(np.int16)
 
 
-def render(out: Path, splits: list[str], variants: int = 1, conditions: tuple[str, ...] = CONDITIONS) -> dict[str, int]:
-    """Write every split's WAVs and manifest; returns the count per split."""
+def render(out: Path, splits: list[str], variants: int = 1, conditions: tuple[str, ...] = CONDITIONS,
+           items_of: dict[str, list[Item]] | None = None) -> dict[str, int]:
+    """Write every split's WAVs and manifest; returns the count per split. `items_of`: a split's
+    items given (a text set from a file) instead of the NLU's split of that name."""
     babble = babble_bank() if any(c.startswith("babble") for c in conditions) else None
     counts = {}
     for split in splits:
-        items = split_items(split, variants)
+        items = (items_of or {}).get(split) or split_items(split, variants)
         base = out / split
         for cond in conditions:
             (base / cond).mkdir(parents=True, exist_ok=True)
