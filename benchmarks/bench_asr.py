@@ -7,6 +7,12 @@ twice: as the machine is ("ambient", its load average printed) and "loaded" with
 busy processes (one per core) beside it.
 
 `POLINAV_BENCH_ASR_ENGINES=whisper,faster-whisper,sphinx` chooses the engines of the first part.
+
+`python -m benchmarks.bench_asr --requests` (about 2 minutes idle) runs only the latency table of
+navigation requests: the dev split's TakeToPlace utterances, each in its own espeak-ng voice (so
+the unsure ones take the second pass as often as they do in the evaluation), spoken to a live sim
+server; wall and CPU time of every stage (VAD end-pointing, quick pass, tiny.en encoder and beam,
+the second pass, NLU) and end of speech -> goal accepted, median / p95 / p99.
 """
 from __future__ import annotations
 
@@ -68,14 +74,17 @@ class StageClock:
 
     def __init__(self, session) -> None:
         self.marks: dict[str, float] = {}
+        self.cpu: dict[str, float] = {}         # CPU ms of each wrapped call (the last one)
         for obj, name in ((session, "nlu"), (session, "features"), (session.robot, "set_politeness"),
                           (session.robot, "go_to_location"), (session.robot, "stop")):
             setattr(obj, name, self._recorder(name, getattr(obj, name)))
 
     def _recorder(self, name: str, fn):
         def call(*args, **kwargs):
+            cpu = time.process_time()
             out = fn(*args, **kwargs)
             self.marks[name] = time.monotonic()
+            self.cpu[name] = (time.process_time() - cpu) * 1000.0
             return out
         return call
 
@@ -125,6 +134,83 @@ def bench_end_to_command(clips: list, rounds: int = 5, label: str = "") -> None:
     nav, halt = times["request: command accepted"], times["stop: command accepted"]
     print(f"   target p95 <= 700 ms: goal accepted p95 {pct(nav, 95):.0f} ms, stop accepted p95 "
           f"{pct(halt, 95):.0f} ms", flush=True)
+
+
+def dev_requests() -> list[tuple[str, object]]:
+    """The dev split's TakeToPlace utterances rendered in their own voice, rate and pitch."""
+    from dialogue.asr.spoken import espeak, split_items
+    return [(it.text, espeak(it.text, it.voice, it.rate, it.pitch))
+            for it in split_items("dev") if it.act == "TakeToPlace"]
+
+
+def vad_cpu_ms(clip, cfg: dict) -> float:
+    """CPU ms the endpointer spends on one utterance (0.3 s of quiet before, 0.8 s after, in
+    100 ms reads as a microphone delivers them)."""
+    import numpy as np
+    from dialogue.asr.audio import RATE
+    from dialogue.asr.vad import Segmenter, VadConfig
+    seg = Segmenter(VadConfig.from_dict({**cfg, "speculate_ms": 0}))
+    audio = np.concatenate([np.zeros(int(0.3 * RATE), np.int16), clip, np.zeros(int(0.8 * RATE), np.int16)])
+    cpu = time.process_time()
+    for i in range(0, len(audio), RATE // 10):
+        list(seg.feed(audio[i:i + RATE // 10]))
+    return (time.process_time() - cpu) * 1000.0
+
+
+def bench_requests(requests: list) -> None:
+    """End of speech -> goal accepted for natural spoken requests, stage by stage (wall and CPU)."""
+    from dialogue.asr.hearing import Hearing
+    from dialogue.asr.recognizer import default_recognizer
+    from dialogue.robot_client import RobotClient
+    from dialogue.session import Session
+    from tests.support.live_server import LiveServer
+    rec = default_recognizer()
+    rec.load()
+    times: dict[str, list[float]] = {}
+    counts = {"goal": 0, "asked again": 0, "other turn": 0, "second pass": 0}
+    with LiveServer(time_scale=20) as srv:
+        session = Session(RobotClient(srv.url), seed=0)
+        clock, hearing = StageClock(session), Hearing(session, rec)
+        for text, clip in [requests[0], *requests]:      # the first one warms up (not counted)
+            warm = not times
+            clock.marks.clear()
+            clock.cpu.clear()
+            end, cpu = time.monotonic(), time.process_time()
+            record = hearing.hear(clip, "bench", speech_end=end)
+            cpu_ms = (time.process_time() - cpu) * 1000.0
+            if warm:
+                times["(first request after load, not counted)"] = [(time.monotonic() - end) * 1000.0]
+                session.turn("stop")
+                continue
+            heard = record.get("heard") or {}
+            stages = heard.get("stages_ms") or {}
+            counts["second pass"] += "second" in stages
+            if "go_to_location" in clock.marks:
+                counts["goal"] += 1
+                times.setdefault("goal accepted (wall)", []).append((clock.marks["go_to_location"] - end) * 1000.0)
+                times.setdefault("hear + turn, CPU of the dialogue process", []).append(cpu_ms)
+            else:
+                counts["asked again" if record.get("system_acts") == ["AskRepeat"] else "other turn"] += 1
+            times.setdefault("VAD end-pointing CPU", []).append(vad_cpu_ms(clip, rec.config.get("vad") or {}))
+            for k in ("nlu", "features"):
+                if k in clock.cpu:
+                    times.setdefault(f"{k} CPU", []).append(clock.cpu[k])
+            for k, v in stages.items():
+                times.setdefault(f"asr {k}", []).append(v)
+            times.setdefault("asr total (wall)", []).append(heard.get("asr_ms", 0.0))
+            session.turn("stop")                          # the next request starts from rest
+            time.sleep(0.2)
+        session.close()
+    first = times.pop("(first request after load, not counted)")
+    print(f"-- navigation requests (dev TakeToPlace, {len(requests)} spoken; load average "
+          f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores): {counts}; first request after load "
+          f"{first[0]:.0f} ms (not counted)", flush=True)
+    for name in sorted(times, key=lambda n: (not n.startswith(("goal", "hear")), n)):
+        report(name, times[name])
+    nav = times.get("goal accepted (wall)") or [float("nan")]
+    print(f"   target p95 <= 700 ms: goal accepted p95 {pct(nav, 95):.0f} ms (n = {len(nav)}), "
+          f"CPU p95 {pct(times.get('hear + turn, CPU of the dialogue process') or [float('nan')], 95):.0f} ms",
+          flush=True)
 
 
 def speech_end_s(clip) -> float:
@@ -188,11 +274,15 @@ def bench_microphone(clips: list, rounds: int = 3) -> None:
         report(name, ms)
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
     if shutil.which("espeak-ng") is None:
         print("bench_asr skipped: espeak-ng is not installed (no audio to recognise)")
         return 0
     from dialogue.asr.spoken import espeak
+    print(f"load average at the start {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores", flush=True)
+    bench_requests(dev_requests())
+    if "--requests" in (argv or []):
+        return 0
     clips = [(s, espeak(s, *VOICES[i % len(VOICES)])) for i, s in enumerate(SENTENCES)]
     bench_engines([c for _, c in clips])
     bench_end_to_command(clips, label="ambient")
@@ -208,4 +298,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(main(sys.argv[1:]))

@@ -12,8 +12,9 @@ engines:
     word_bonus: 0.5
     prefer_margin: 1.0          # "could you" over "can you" when the beam has it this close (0 = off)
     # whisper's previous-text prompt for the full pass (not the quick stop pass): the scenario's
-    # words as if just said. Dev: act 86.0 -> 90.1 %, WER 15.4 -> 15.3 % (docs/speech.md)
-    prompt: "Hello robot. Could you please take me to the retail department, the healthcare department, the education department or the tourism department? Turn left, turn right."
+    # words as if just said. Dev: act 86.0 -> 90.1 %, WER 15.4 -> 15.3 % (docs/speech.md).
+    # {departments}: the names in data/locations.yaml ("the retail department, ... or the healthcare department")
+    prompt: "Hello robot. Could you please take me to {departments}? Turn left, turn right."
     length_penalty: 1.0         # beam search's length normalisation exponent
     lm_confidence: 1.0          # confidence x exp(this * min(0, LM ln P per word - ref)) (0 = acoustic only)
     lm_confidence_ref: -5.0
@@ -64,6 +65,10 @@ stop:
     # pulls a stop masked by babble towards "lets start"). Babble 20 dB: 55 -> 59 of 66 stops found,
     # clean 66 of 66, no false stop on the short dev clips (docs/speech.md)
     bare_check: true
+    # ... only when the prompted transcript has at most this many words (0 = always): the four stops the
+    # check rescued in babble were two-word mishearings ("lets start", "its time"); 13 of the 35 short
+    # clean dev requests have longer ones and skip the beam (~0.1-0.3 s CPU; docs/speech.md, sixth round)
+    bare_check_max_words: 3
   enabled: false
   keyphrase: stop
   threshold: 1.0e-20

@@ -111,3 +111,19 @@ def test_short_clip_stop_check_runs_a_bare_beam_on_the_same_encoder_output(rec):
     seen.clear()
     first = eng.transcribe(pcm, stop_check=lambda t: bool(seen.append(t)) or True)
     assert first.source == "full" and len(seen) == 1                 # a prompted stop: no second beam
+
+
+@needs_espeak
+def test_the_bare_beam_is_skipped_for_a_prompted_transcript_longer_than_a_stop(rec):
+    """`stop.quick.bare_check_max_words`: a short request heard as more words than any stop
+    mishearing ("take me to tourism") does not pay the beam without the prompt; CPU time of each
+    stage is in the stages too (what an idle machine's wall time nears)."""
+    from dialogue.asr.spoken import espeak
+    pcm, eng = espeak("take me to tourism", "en-us", 160, 50), rec.engine
+    seen: list[str] = []
+    long = eng.transcribe(pcm, stop_check=lambda t: bool(seen.append(t)), bare_max_words=3)
+    assert len(long.text.split()) > 3 and len(seen) == 1 and "bare decoder" not in long.stages_ms
+    assert long.stages_ms["encoder cpu"] > 0 and "decoder cpu" in long.stages_ms
+    seen.clear()
+    eng.transcribe(pcm, stop_check=lambda t: bool(seen.append(t)), bare_max_words=0)     # 0: always
+    assert len(seen) == 2

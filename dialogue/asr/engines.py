@@ -60,7 +60,7 @@ class Engine:
                 self._model = self._load()
 
     def transcribe(self, pcm: np.ndarray, **options: Any) -> Hypothesis:
-        """`options`: what this engine's `_decode` takes beyond the clip (whisper: `stop_check`)."""
+        """`options`: what this engine's `_decode` takes beyond the clip (whisper: `stop_check`, `bare_max_words`)."""
         self.load()
         with self._lock:            # both decoders are stateful: one utterance at a time
             return self._decode(pcm, **options)

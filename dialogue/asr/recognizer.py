@@ -114,6 +114,7 @@ class Recognizer:
         self.stop_words = set((self.config.get("stop") or {}).get("words") or ["stop"])
         self.quick = dict((self.config.get("stop") or {}).get("quick") or {})
         self.bare_stop = bool(self.quick.get("bare_check", True))
+        self.bare_max_words = int(self.quick.get("bare_check_max_words", 0))
         self.min_confidence = float(self.config.get("min_confidence", 0.45))
         self.nlu_weight = float(self.config.get("nlu_confidence_weight", 0.0))
         self.max_audio_s = float(self.config.get("max_audio_s", 30))
@@ -155,15 +156,17 @@ class Recognizer:
         if len(pcm) < RATE // 10 or rms_dbfs(pcm) < SILENCE_DBFS:
             hyp, path = Hypothesis("", 0.0), "silence"
         else:
-            t_quick = time.perf_counter()
+            t_quick, cpu_quick = time.perf_counter(), time.process_time()
             quick = self._quick_pass(pcm)
             if quick is not None and self.is_stop_text(quick.text):
                 hyp, path = quick, "quick"
             elif quick is None:
                 hyp = self.engine.transcribe(pcm)
             else:       # a short clip, not a stop by the quick pass: the full pass checks again
-                quick_stages = {"quick pass": round((time.perf_counter() - t_quick) * 1000.0, 1)}
-                hyp = self.engine.transcribe(pcm, stop_check=self.is_stop_text if self.bare_stop else None)
+                quick_stages = {"quick pass": round((time.perf_counter() - t_quick) * 1000.0, 1),
+                                "quick pass cpu": round((time.process_time() - cpu_quick) * 1000.0, 1)}
+                hyp = self.engine.transcribe(pcm, stop_check=self.is_stop_text if self.bare_stop else None,
+                                             bare_max_words=self.bare_max_words)
                 path = "bare" if hyp.source == "bare" else path
         text = self.corrector(hyp.text) if hyp.text else ""
         first = None
@@ -205,12 +208,13 @@ class Recognizer:
         """The second engine's transcript (the first's alternatives after its own; source
         "second"), or the first again when the second heard nothing or looped; the first's
         stages are kept, the second's prefixed "second "."""
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), time.process_time()
         hyp = self.second.transcribe(pcm)
         if looped(hyp.text):        # base repeats the prompt's "turn right" into noise: no answer
             hyp = Hypothesis("", 0.0, stages_ms=hyp.stages_ms)
         stages = {**first.stages_ms, **{f"second {k}": v for k, v in hyp.stages_ms.items()},
-                  "second": round((time.perf_counter() - t) * 1000.0, 1)}
+                  "second": round((time.perf_counter() - t) * 1000.0, 1),
+                  "second cpu": round((time.process_time() - cpu) * 1000.0, 1)}
         if not hyp.text:
             return Hypothesis(first.text, first.confidence, first.alternatives, stages, first.source)
         alts = [a for a in [*hyp.alternatives, first.text, *first.alternatives] if a != hyp.text]

@@ -41,16 +41,19 @@ def unloop(text: str) -> str:
 
 
 class _Clock:
-    """Milliseconds since the previous mark, written into `stages` under each mark's name."""
+    """Milliseconds since the previous mark, written into `stages` under each mark's name, and
+    the process's CPU milliseconds (all threads) under "<name> cpu": on this shared machine the
+    wall time is inflated by the load, the CPU time is what an idle machine's wall time nears."""
 
     def __init__(self, stages: dict[str, float] | None) -> None:
-        self.stages, self.t = stages, time.perf_counter()
+        self.stages, self.t, self.cpu = stages, time.perf_counter(), time.process_time()
 
     def __call__(self, name: str) -> None:
-        now = time.perf_counter()
+        now, cpu = time.perf_counter(), time.process_time()
         if self.stages is not None:
             self.stages[name] = round((now - self.t) * 1000.0, 1)
-        self.t = now
+            self.stages[f"{name} cpu"] = round((cpu - self.cpu) * 1000.0, 1)
+        self.t, self.cpu = now, cpu
 
 
 class CT2WhisperEngine(Engine):
@@ -69,7 +72,8 @@ class CT2WhisperEngine(Engine):
         tok = Tokenizer(tokenizers.Tokenizer.from_file(f"{path}/tokenizer.json"), model.is_multilingual,
                         task="transcribe", language="en")
         prompt = (list(tok.sot_sequence) if model.is_multilingual else [tok.sot]) + [tok.no_timestamps]
-        context = str(self.options.get("prompt") or "").strip()
+        from dialogue.asr.prompt import scenario_prompt     # {departments}: data/locations.yaml
+        context = scenario_prompt(str(self.options.get("prompt") or "")).strip()
         # whisper's "previous text" slot: the full pass reads the scenario's words as if they had
         # just been said (the quick stop pass keeps the bare prompt: it must not hear them)
         domain = [tok.sot_prev, *tok.encode(" " + context), *prompt] if context else prompt
@@ -184,16 +188,19 @@ class CT2WhisperEngine(Engine):
         ref = float(self.options.get("lm_confidence_ref", -5.0))
         return round(conf * math.exp(alpha * min(0.0, per_word - ref)), 4)
 
-    def _decode(self, pcm: np.ndarray, stop_check: Callable[[str], bool] | None = None) -> Hypothesis:
+    def _decode(self, pcm: np.ndarray, stop_check: Callable[[str], bool] | None = None,
+                bare_max_words: int = 0) -> Hypothesis:
         """The full pass (scenario prompt). With `stop_check` (a short clip the quick pass did not
         take for a stop): when the prompted transcript is no stop by it, a second beam without the
         prompt runs on the same encoder output, and its transcript is the answer if *it* is a
         stop. The prompt pulls a "stop" masked by babble towards a request ("lets start", "its
-        top"); without it the beam hears it (docs/speech.md: babble 20 dB, 55 -> 59 of 66)."""
+        top"); without it the beam hears it (docs/speech.md: babble 20 dB, 55 -> 59 of 66).
+        `bare_max_words` (> 0): only when the prompted transcript has at most this many words (every
+        stop it rescued was a two-word mishearing; a longer request skips the beam's cost)."""
         stages: dict[str, float] = {}
         encoded = self.encode(pcm, stages=stages)
         hyp = self._best(*self.beams(encoded, pcm, stages=stages), stages)
-        if stop_check is None or stop_check(hyp.text):
+        if stop_check is None or stop_check(hyp.text) or 0 < bare_max_words < len(hyp.text.split()):
             return hyp
         bare = self._best(*self.beams(encoded, pcm, stages=stages, domain=False, stage="bare decoder"), stages)
         if bare.text and stop_check(bare.text):
