@@ -13,8 +13,12 @@ engines:
     prefer_margin: 1.0          # "could you" over "can you" when the beam has it this close (0 = off)
     # whisper's previous-text prompt for the full pass (not the quick stop pass): the scenario's
     # words as if just said. Dev: act 86.0 -> 90.1 %, WER 15.4 -> 15.3 % (docs/speech.md).
-    # {departments}: the names in data/locations.yaml ("the retail department, ... or the healthcare department")
-    prompt: "Hello robot. Could you please take me to {departments}? Turn left, turn right."
+    # "{departments}" in it = the names in data/locations.yaml in that file's order (dialogue/asr/prompt.py);
+    # measured in round 7 (docs/speech.md, sixth round): that order cost dev 1 act row (94.6 -> 94.0 %)
+    # and held-out (run once) 4 (92.0 -> 90.0 %), so the names stay written out in this order (tiny.en
+    # is sensitive to the prompt's word order: measure any change; tests/test_asr_prompt.py checks
+    # that every department of data/locations.yaml is named here)
+    prompt: "Hello robot. Could you please take me to the retail department, the healthcare department, the education department or the tourism department? Turn left, turn right."
     length_penalty: 1.0         # beam search's length normalisation exponent
     lm_confidence: 1.0          # confidence x exp(this * min(0, LM ln P per word - ref)) (0 = acoustic only)
     lm_confidence_ref: -5.0

@@ -1,6 +1,6 @@
-"""The full pass's scenario prompt names the departments of data/locations.yaml (the server's
-own list), so a renamed or added department is expected by the recogniser without editing
-data/asr.yaml; a locations file it cannot use is refused naming the setting and the file."""
+"""The full pass's scenario prompt names every department of data/locations.yaml (the server's
+own list): written out in data/asr.yaml (that order measured better, docs/speech.md), or built from
+the file by `{departments}`; a locations file it cannot use is refused naming the setting and the file."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -13,11 +13,10 @@ from dialogue.asr.recognizer import load_config
 
 
 def test_the_prompt_lists_the_lab_departments_from_the_locations_file(tmp_path: Path) -> None:
-    template = load_config()["engines"]["whisper"]["prompt"]
-    assert "{departments}" in template
-    shipped = scenario_prompt(template)
-    for row in yaml.safe_load(LOCATIONS.read_text())["locations"]:
-        assert f"the {row['name'].lower()}" in shipped
+    shipped = scenario_prompt(load_config()["engines"]["whisper"]["prompt"])
+    built = scenario_prompt("{departments}")
+    for row in yaml.safe_load(LOCATIONS.read_text())["locations"]:    # a new department: name it there
+        assert f"the {row['name'].lower()}" in shipped and f"the {row['name'].lower()}" in built
     lab = tmp_path / "locations.yaml"
     lab.write_text("locations:\n  - {id: cafe, name: Cafe, x: 1, y: 1}\n  - {id: library, x: 2, y: 2}\n"
                    "  - {id: gym, name: Sports hall, x: 3, y: 3}\n")
