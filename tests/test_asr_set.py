@@ -20,9 +20,9 @@ def test_a_text_set_is_scored_spoken(tmp_path: Path) -> None:
     spoken.write_text("examples:\n"
                       "  - [could you please take me to the healthcare department, TakeToPlace, {room: healthcare}, 1]\n"
                       "  - [hello, Greeting, null, 0]\n")
-    rows = tmp_path / "rows.json"
+    rows = tmp_path / "rows.json"          # the scenario LM off: this is about the set, not the rescoring
     assert evaluate.main(["--set", str(spoken), "--out", str(tmp_path / "speech"), "--voices", "en-us",
-                          "--no-second", "--json", str(rows)]) == 0
+                          "--no-second", "--option", "lm_weight=0", "--json", str(rows)]) == 0
     (row,) = json.loads(rows.read_text())            # one condition (clean), one split, no "all" row
     assert (row["split"], row["condition"], row["n"]) == ("set", "clean", 2)
     assert row["act_text"] == 100.0 and row["politeness_text"] == 100.0
