@@ -8,7 +8,7 @@ busy processes (one per core) beside it.
 
 `POLINAV_BENCH_ASR_ENGINES=whisper,faster-whisper,sphinx` chooses the engines of the first part.
 
-`python -m benchmarks.bench_asr --requests` (about 2 minutes idle) runs only the latency table of
+`python -m benchmarks.bench_asr --requests` (2 min 38 s at load 12, less idle) runs only the latency table of
 navigation requests: the dev split's TakeToPlace utterances, each in its own espeak-ng voice (so
 the unsure ones take the second pass as often as they do in the evaluation), spoken to a live sim
 server; wall and CPU time of every stage (VAD end-pointing, quick pass, tiny.en encoder and beam,
