@@ -26,18 +26,20 @@ def _pct(values, name: str, unit: str = "ms") -> str:
             f"p99 {np.percentile(v, 99):.2f}, max {v.max():.2f}")
 
 
-def driven_runs(seeds=(0, 1, 2)) -> None:
+def driven_runs(seeds=(0, 1, 2), config=None, label: str = "") -> list[dict]:
+    """The operator's route on the lab (stepped sim, noise 0.03) per seed, with `config`
+    (default data/mapping.yaml; `label`: the settings, printed): ATE, wall precision / recall."""
     from server.backends.base import Pose2D
     from server.backends.sim import SimBackend
     from server.mapping.evaluate import ate, map_quality
     from server.mapping.simdrive import LAB_ROUTE, drive
     from server.navigation.map_io import load_map
     world = load_map(LAB)
-    match, opt, loops, rebuild = [], [], [], []
+    match, opt, loops, rebuild, out = [], [], [], [], []
     for seed in seeds:
         backend = SimBackend(LAB, start=Pose2D(2.5, 2.5, 1.5708), odom_noise=0.03, seed=seed)
         try:
-            res = drive(backend, LAB_ROUTE)
+            res = drive(backend, LAB_ROUTE, config=config)
         finally:
             backend.shutdown()
         slam = res.slam
@@ -49,7 +51,8 @@ def driven_runs(seeds=(0, 1, 2)) -> None:
         opt += st.optimise_ms
         loops += st.loop_ms
         rebuild += st.rebuild_ms
-        print(f"lab run seed {seed}: {res.scans} scans, {len(slam.nodes)} nodes, {len(slam.graph.loops)} loop closures "
+        out.append({"seed": seed, "ate": e["rmse"], "precision": q.precision, "recall": q.recall})
+        print(f"lab run seed {seed}{label}: {res.scans} scans, {len(slam.nodes)} nodes, {len(slam.graph.loops)} loop closures "
               f"({st.loop_tries} tried); wall precision {q.precision:.3f} recall {q.recall:.3f}; ATE rmse "
               f"{e['rmse'] * 100:.1f} cm max {e['max'] * 100:.1f} cm; raw odometry rmse {res.odom_rmse * 100:.1f} cm; "
               f"{res.robot_s:.0f} robot s in {res.wall_s:.1f} wall s ({res.robot_s / res.wall_s:.1f}x real time; "
@@ -59,6 +62,7 @@ def driven_runs(seeds=(0, 1, 2)) -> None:
     print(_pct(opt, "gtsam LM optimisation per accepted closure"))
     print(_pct(rebuild, "grid re-render from optimised poses"))
     print(f"peak RSS so far {resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    return out
 
 
 def _explore_lab(seed: int, max_robot_s: float, config=None):

@@ -2,13 +2,14 @@
 setting changed: median and worst coverage, wall precision / recall and ATE. One run is
 chaotic (an early wrong snap decides its ATE), so settings are compared on seeds named before
 measuring, by median and worst. Not in `make test` (each seed is 4-8 CPU minutes). Run:
-`python -m benchmarks.bench_mapping_seeds --seeds 0 1 2 3 4 --set loop.old_span_m=4`."""
+`python -m benchmarks.bench_mapping_seeds --seeds 0 1 2 3 4 --set loop.old_span_m=4`; with `--driven`,
+the operator's driven route on those seeds instead (short: ~10 CPU s a seed)."""
 from __future__ import annotations
 
 import argparse
 import sys
 
-from benchmarks.bench_mapping import explore_seeds
+from benchmarks.bench_mapping import driven_runs, explore_seeds
 
 
 def configured(settings: list[str]):
@@ -35,8 +36,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2, 3, 4])
     ap.add_argument("--set", dest="settings", action="append", default=[], metavar="SECTION.KEY=VALUE")
     ap.add_argument("--max-robot-s", type=float, default=1500.0)
+    ap.add_argument("--driven", action="store_true", help="the operator's driven route on these seeds instead (74 robot s each)")
     a = ap.parse_args(argv or [])   # make bench calls main() with no arguments: the defaults
-    run(a.seeds, a.settings, a.max_robot_s)
+    if a.driven:
+        driven_runs(a.seeds, configured(a.settings), " " + (" ".join(a.settings) or "shipped defaults"))
+    else:
+        run(a.seeds, a.settings, a.max_robot_s)
     return 0
 
 
