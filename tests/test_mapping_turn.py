@@ -1,9 +1,11 @@
 """The real-time matcher through a turn in place in a big room's middle (the lab's education
 room, 4.5 m from its walls), on the real stepped sim with odometry noise 0.03, base lasers only:
 they see 0-7 returns there, and a turn puts the prediction's heading 10-30 mrad off per scan,
-so returns 3 m away land beyond the ICP's pairing distance. Before this round such scans were
-not matched (fewer than 8 returns) or stayed unpaired, and the heading followed the odometry:
-the whole-lab runs' first passes went wrong exactly there (docs/mapping.md, "Seventh round")."""
+so returns 3 m away land beyond the ICP's pairing distance. With the shipped defaults such scans
+are not matched (fewer than 8 returns) or stay unpaired, and the heading follows the odometry
+(0.74-0.77 of its error here): where the whole-lab runs' first passes go wrong. The test sets
+`min_points` 3 and one heading restart, which hold it; they are not the defaults (on the whole lab
+they fail the five-seed rule: docs/mapping.md, "Seventh round")."""
 from __future__ import annotations
 
 import math
