@@ -13,7 +13,7 @@ import math
 import threading
 from collections import deque
 
-from server.backends.base import Pose2D, RobotBackend
+from server.backends.base import LaserScan, Pose2D, RobotBackend
 from server.goals import Goal
 from server.navigation.config import NavConfig
 from server.navigation.controller import PathFollower
@@ -25,6 +25,7 @@ from server.navigation.recovery import Recovery, RecoveryConfig
 
 __all__ = ["Navigator", "NoPath", "Plan"]
 log = logging.getLogger(__name__)
+BRACKET_SLACK_S = 1e-3   # robot s: an odometry read this much wider than the tightest is still taken
 
 
 class Navigator:
@@ -51,6 +52,7 @@ class Navigator:
         self._last_depth_stamp: float | None = None
         self._last_obstacle_t = -math.inf
         self._odom_history: deque[tuple[float, Pose2D]] = deque(maxlen=16)
+        self._bracket = math.inf   # robot s: the tightest recent clock bracket of an odometry read
         self.last_scan = None      # the obstacle-layer scan last used (for /map.png)
         self.cycles = 0
         self._lateness = 0.0   # robot s a sleep typically overshoots (see _pace)
@@ -141,8 +143,12 @@ class Navigator:
         try:
             while not self._stop.is_set():
                 try:
+                    # the scan first: a sweep is then (almost) never newer than the odometry it is
+                    # paired with, so no second odometry read is needed for it (over Wi-Fi each
+                    # read is a 20-30 ms round trip; issue 15: 9 reads a cycle starved the loop)
+                    scan = self._read_scan()
                     now, odom = self._read_odometry()
-                    self._sense(now, odom)
+                    self._sense(now, odom, scan)
                     with self._lock:
                         if self._goal is not None and self._goal.is_active:
                             self._control(self._goal, now, odom)
@@ -169,16 +175,22 @@ class Navigator:
         """Odometry and the robot time it belongs to. The robot moves between two calls (a sim
         at 15x steps ~20 times while this thread waits for the GIL), and an odometry reading
         paired with an earlier time makes the localizer lag the robot by that much motion
-        (7 cm at 0.35 m/s); so the read is bracketed by two clock reads, the tightest of a few
-        tries wins, and its midpoint is the stamp (exact when both clock reads agree)."""
+        (7 cm at 0.35 m/s); so the read is bracketed by two clock reads and its midpoint is the
+        stamp. A bracket much wider than the tightest recent one (the sim stepped, the thread
+        waited for the CPU) is tried again, up to 3 times, the tightest winning; one as tight as
+        usual is taken at once, so a robot whose every call is a network round trip is asked
+        once a cycle (issue 15: three tries each time were 3-9 reads a cycle over Wi-Fi)."""
         best: tuple[float, float, Pose2D] | None = None
         for _ in range(3):
             t0 = self.backend.time()
             odom = self.backend.get_robot_position()
             t1 = self.backend.time()
-            if best is None or t1 - t0 < best[0]:
-                best = (t1 - t0, 0.5 * (t0 + t1), odom)
-            if t1 == t0:
+            width = t1 - t0
+            if best is None or width < best[0]:
+                best = (width, 0.5 * (t0 + t1), odom)
+            # the tightest bracket follows a slower link up slowly, a faster one at once
+            self._bracket = width if width < self._bracket else self._bracket + 0.05 * (width - self._bracket)
+            if width <= 1.5 * self._bracket + BRACKET_SLACK_S:
                 break
         return best[1], best[2]
 
@@ -199,9 +211,14 @@ class Navigator:
             self._lateness = min(max(0.8 * self._lateness + 0.2 * late, 0.0), 0.6 * period)
         return next_t
 
-    def _sense(self, now: float, odom: Pose2D) -> None:
+    def _read_scan(self) -> LaserScan | None:
+        """The localizer's scan (lasers or the depth virtual laser)."""
+        if self.config.localizer.scan_source == "laser":
+            return self.backend.get_scan()
+        return self.backend.get_depth_scan()
+
+    def _sense(self, now: float, odom: Pose2D, scan: LaserScan | None) -> None:
         lc, oc = self.config.localizer, self.config.costmap.obstacle_layer
-        scan = self.backend.get_scan() if lc.scan_source == "laser" else self.backend.get_depth_scan()
         fresh = scan is not None and scan.stamp != self._last_scan_stamp
         self._odom_history.append((now, odom))
         if lc.mode == "amcl" and fresh:
@@ -223,10 +240,9 @@ class Navigator:
     def _depth_assist(self, now: float, odom: Pose2D) -> None:
         """The paper's virtual laser as a second localizer input: the head camera looks 3.5 m
         ahead with 160 columns, where the base lasers' front sector has 15 beams out to 3 m,
-        so door edges and corridor ends ahead pin the position along a corridor sooner."""
-        before = self._read_odometry()   # bracket the render tightly (it may run now)
-        if before[0] > self._odom_history[-1][0]:
-            self._odom_history.append(before)
+        so door edges and corridor ends ahead pin the position along a corridor sooner. A frame
+        rendered just now (the sim renders on the call) is newer than the cycle's odometry:
+        `_odom_at` reads odometry once more for it and interpolates between the two readings."""
         depth = self.backend.get_depth_scan()
         if depth is None or depth.stamp == self._last_depth_stamp:
             return

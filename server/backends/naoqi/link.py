@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import logging
 import threading
+from collections import Counter
 from typing import Any
 
 from server.backends.base import BackendHealth, BackendUnavailable
@@ -48,6 +49,9 @@ class NaoqiLink:
         self._keep: list[Any] = []   # ALMemory subscribers: a dropped one unsubscribes
         self._started = self._closing = False
         self._thread: threading.Thread | None = None
+        # remote calls made, by (thread name, "Service.method"): what a control cycle costs in
+        # round trips (over Wi-Fi each is 20-30 ms; benchmarks/bench_naoqi_wifi.py)
+        self.call_counts: Counter[tuple[str, str]] = Counter()
 
     # --- hooks ----------------------------------------------------------------------
     def _after_connect(self, services: dict[str, Any]) -> list[Any]:
@@ -191,7 +195,11 @@ class NaoqiLink:
     # --- calls ----------------------------------------------------------------------
     def _call(self, service: str, method: str, *args: Any, timeout: float | None = None) -> Any:
         """A remote call with a bounded wait; any failure is BackendUnavailable with a reason."""
-        future = self._future(service, method, *args)
+        return self._wait(self._future(service, method, *args), timeout)
+
+    def _wait(self, future: Waitable, timeout: float | None = None) -> Any:
+        """The answer of a call sent with `_future` (several can be on their way at once: one
+        round trip for all), bounded; timeouts count towards a lost link as `_call`'s do."""
         try:
             result = future.value(int((timeout or self._call_timeout) * 1000))
         except BackendUnavailable:
@@ -217,6 +225,7 @@ class NaoqiLink:
                 if self._status == "ok":
                     raise BackendUnavailable(f"the robot at {self.robot_url} has no {service} service")
                 raise BackendUnavailable(self._reason or f"the robot at {self.robot_url} is not connected")
+            self.call_counts[(threading.current_thread().name, f"{service}.{method}")] += 1
         try:
             return Waitable(getattr(proxy, method)(*args, _async=True), f"{service}.{method}", self.robot_url)
         except (RuntimeError, AttributeError) as exc:

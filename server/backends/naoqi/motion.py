@@ -19,6 +19,8 @@ from server.backends.naoqi.util import Waitable, clip, clip_joint, finite
 
 WAKE_UP_TIMEOUT = 30.0  # s: ALMotion.wakeUp stiffens the joints and stands Pepper up
 STOP_WAIT_S = 1.0       # wall s a stop waits for the robot's answer (a silent Wi-Fi: the API says so at once)
+SAME_VELOCITY = (0.005, 0.01)   # m/s, rad/s: a `move` this close to the one the robot runs is not sent again...
+RESEND_AFTER_S = 0.5            # ...unless that one is older than this (robot s): what the robot runs is re-said
 
 
 class MotionPart:
@@ -34,6 +36,7 @@ class MotionPart:
         self._move_target: Pose2D | None = None
         self._stop_reason: str | None = None
         self._odom_history: deque[tuple[float, Pose2D]] = deque(maxlen=64)
+        self._sent_move: tuple[list[float], float] | None = None   # the `move` the robot runs, local time sent
 
     def _connect_motion(self, motion: Any, wake_up: bool) -> None:
         """While connecting: wake a resting Pepper (it silently ignores base commands) and fix
@@ -48,6 +51,7 @@ class MotionPart:
 
     def _forget_move(self) -> None:
         self._move_future = None
+        self._sent_move = None
 
     def _config_list(self) -> list[list[Any]]:
         c = self._config
@@ -59,20 +63,39 @@ class MotionPart:
         if any(args):
             self._check_can_move()
         self._cancel_move_to("replaced by a velocity command")
+        self._forget_sent_move()
         self._call("ALMotion", "moveToward", *args, self._config_list())
 
     def move(self, vx: float, vy: float, wz: float) -> None:
+        """ALMotion.move, sent only when it differs from the velocity the robot runs (NAOqi holds
+        a `move` until the next one): the navigator repeats its command every cycle, and over
+        Wi-Fi each is a 20-30 ms round trip (issue 15). Re-sent every RESEND_AFTER_S all the same;
+        any other motion call, a MoveFailed and a reconnect forget what the robot runs."""
         c = self._config
         args = [clip(finite(vx, "vx"), c.max_vel_xy), clip(finite(vy, "vy"), c.max_vel_xy),
                 clip(finite(wz, "wz"), c.max_vel_theta)]
         if any(args):
             self._check_can_move(velocity_goal=True)
+        now = self.time()
+        with self._lock:
+            sent = self._sent_move
+        if sent is not None and now - sent[1] < RESEND_AFTER_S and _same_velocity(sent[0], args) \
+                and self._move_future is None:
+            return
         self._cancel_move_to("replaced by a velocity command")
+        self._forget_sent_move()
         self._call("ALMotion", "move", *args, self._config_list())
+        with self._lock:
+            self._sent_move = (args, now)
+
+    def _forget_sent_move(self) -> None:
+        with self._lock:
+            self._sent_move = None
 
     def move_to(self, x: float, y: float, theta: float) -> None:
         target = Pose2D(finite(x, "x"), finite(y, "y"), finite(theta, "theta"))
         self._check_can_move()
+        self._forget_sent_move()
         future = self._future("ALMotion", "moveTo", target.x, target.y, target.theta, self._config_list())
         with self._lock:
             self._move_future, self._move_target, self._stop_reason = future, target, None
@@ -113,6 +136,7 @@ class MotionPart:
     def stop_move(self) -> None:
         """At once: answered within STOP_WAIT_S; unconfirmed, it says so and is sent again on reconnect."""
         self._cancel_move_to("stopped on request")
+        self._forget_sent_move()
         try:
             self._call("ALMotion", "stopMove", timeout=min(STOP_WAIT_S, self._call_timeout))
         except BackendUnavailable as exc:
@@ -121,6 +145,7 @@ class MotionPart:
     def kill_move(self) -> None:
         """Emergency stop (ALMotion.killMove): no deceleration."""
         self._cancel_move_to("killed on request")
+        self._forget_sent_move()
         self._call("ALMotion", "killMove")
 
     def set_move_config(self, config: MoveConfig) -> None:
@@ -129,6 +154,7 @@ class MotionPart:
                 raise ValueError(f"{name} must be positive")
         with self._lock:
             self._config = config
+            self._sent_move = None   # sent with every command: the new limits go out with the next
 
     def get_move_config(self) -> MoveConfig:
         with self._lock:
@@ -187,3 +213,8 @@ class MotionPart:
 
     def get_angles(self, names: list[str]) -> list[float]:
         return [float(a) for a in self._call("ALMotion", "getAngles", [str(n) for n in names], True)]
+
+
+def _same_velocity(a: list[float], b: list[float]) -> bool:
+    tol_xy, tol_w = SAME_VELOCITY
+    return abs(a[0] - b[0]) < tol_xy and abs(a[1] - b[1]) < tol_xy and abs(a[2] - b[2]) < tol_w

@@ -100,6 +100,7 @@ class SafetyPart:
             self._record_event(sentence)
             moving_to = self._move_future is not None and not self._move_future.done()
             self._stop_reason = sentence
+            self._sent_move = None   # NAOqi stopped the base: the next `move` is sent whatever it is
             if not moving_to:   # a velocity move (the navigator's): its next command ends the goal
                 self._pending_stop = sentence
         log.warning("%s", sentence)
@@ -205,6 +206,7 @@ class SafetyPart:
             log.warning("the robot cannot move: %s", blocked)
             self._cancel_move_to(blocked)
             self._set_stop_reason(blocked)
+            self._forget_sent_move()
             self._call("ALMotion", "stopMove")
         return condition
 

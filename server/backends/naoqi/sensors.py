@@ -16,6 +16,8 @@ from server.backends.naoqi.laser import LASER_KEYS, laser_values_to_scan
 log = logging.getLogger("server.backends.naoqi")
 SUBSCRIBER_NAME = "polinav_depth"
 DEPTH_STALE_PERIODS = 3.0   # a frame up to this many periods old is answered while the next is fetched
+LASER_PERIOD_S = 0.16       # "Framerate 6.25Hz per laser" (NAOqi 2.5, family/pepper_technical/laser_pep.html)
+SWEEP_NOT_DUE = 0.8         # a read sooner than this share of the period after a sweep's stamp: the same sweep
 
 
 def move_camera(camera6d: list[float], delta: Pose2D) -> list[float]:
@@ -60,34 +62,45 @@ class SensorsPart:
         self._robot_clock.reset()   # a robot that came back may be a restarted one
 
     def get_scan(self) -> LaserScan | None:
-        """The lasers' latest scan. ALMemory holds the last sweep the lasers delivered (~10 Hz):
+        """The lasers' latest scan. ALMemory holds the last sweep the lasers delivered (6.25 Hz):
         values equal to the last read are the same scan (same stamp, so the localizer does not
-        weigh it twice with newer odometry); a new sweep is stamped by `_laser_stamp`."""
+        weigh it twice with newer odometry); a new sweep is stamped by `_laser_stamp`. Before the
+        next sweep is due the last scan is answered without asking, and the sweep's time stamp is
+        asked for in the same round trip as its values (issue 15: each round trip over Wi-Fi is
+        20-30 ms, and the navigator reads the scan every cycle)."""
         if not self._has("ALMemory"):
             self._call("ALMotion", "moveIsActive")  # raises the right BackendUnavailable when disconnected
             return None
-        values = self._call("ALMemory", "getListData", LASER_KEYS)
+        with self._lock:
+            last_values, last_read, last_scan = self._laser_last
+        if last_scan is not None and self.time() - last_scan.stamp < SWEEP_NOT_DUE * LASER_PERIOD_S:
+            return last_scan
+        values_f = self._future("ALMemory", "getListData", LASER_KEYS)
+        stamp_f = self._future("ALMemory", "getTimestamp", LASER_KEYS[0]) if self._laser_timestamps else None
+        values = self._wait(values_f)
         now = self.time()
         if not values or len(values) != len(LASER_KEYS) or any(v is None for v in values):
             return None  # this robot does not publish the laser keys (e.g. a NAO)
-        with self._lock:
-            last_values, last_read, last_scan = self._laser_last
-            if last_scan is not None and list(values) == last_values:
+        if last_scan is not None and list(values) == last_values:
+            with self._lock:
                 self._laser_last = (last_values, now, last_scan)
-                return last_scan
-        stamp = self._laser_stamp(now, last_read)
+            return last_scan
+        stamp = self._laser_stamp(now, last_read, stamp_f, values[0])
         scan = laser_values_to_scan(values, *self._laser_range, stamp=stamp)
         with self._lock:
             self._laser_last = (list(values), now, scan)
         return scan
 
-    def _laser_stamp(self, now: float, last_read: float | None) -> float:
+    def _laser_stamp(self, now: float, last_read: float | None, stamp_f: Any = None, first: Any = None) -> float:
         """When the sweep was measured: ALMemory.getTimestamp of a laser key ([value, s, us] on
         the robot's clock, mapped by the sampled robot clock, clock.py), else the midpoint since
-        the last read."""
+        the last read. `stamp_f`: that call made with the values' own; when the sweep changed
+        between the two (its value is another), it is asked again."""
         if self._laser_timestamps:
             try:
-                _, sec, usec = self._call("ALMemory", "getTimestamp", LASER_KEYS[0])
+                value, sec, usec = self._wait(stamp_f) if stamp_f is not None else (first, 0, 0)
+                if stamp_f is None or value != first:
+                    value, sec, usec = self._call("ALMemory", "getTimestamp", LASER_KEYS[0])
                 if float(sec) > 0:
                     return self._robot_to_local(float(sec) + float(usec) * 1e-6, now, self._laser_clock, "laser")
             except BackendUnavailable as exc:
