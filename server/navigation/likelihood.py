@@ -1,13 +1,14 @@
 """Precomputed scan-likelihood lookup tables for the localizer.
 
 Two float32 fields over the map, optionally at a finer resolution than the map (`upsample`,
-so the lookup's quantisation stays well under the beam model's sigma): the log-likelihood of a
-beam *ending* at a point (a Gaussian of the distance to the nearest wall face, mixed with a
-uniform random-reading term), and the log-likelihood of a beam *passing through* a point
-without a return (near 0 in free space, strongly negative next to / inside a wall). The second
+so the lookup's quantisation stays well under the beam model's sigma): the signed distance to
+the nearest wall face, for the log-likelihood of a beam *ending* at a point (a Gaussian of that
+distance, read bilinearly, mixed with a uniform random-reading term), and the log-likelihood of
+a beam *passing through* a point without a return (near 0 in free space, strongly negative next
+to / inside a wall). The second
 one is what lets a no-return beam, or a beam through a doorway, say where walls are *not* —
-the information that pins the position along a corridor. One gather per point, no exp/log in
-the filter's inner loop."""
+the information that pins the position along a corridor. One gather per free-space point; four
+and one exp/log per beam end."""
 from __future__ import annotations
 
 import math
@@ -40,33 +41,46 @@ class LikelihoodField:
         half = np.float32(0.5 * self.res)
         outside = ndimage.distance_transform_edt(~walls).astype(np.float32) * np.float32(self.res) - half
         inside = ndimage.distance_transform_edt(walls).astype(np.float32) * np.float32(self.res) - half
-        dist = np.clip(np.where(walls, inside, outside), 0.0, max_dist)
+        # signed (+ in free space, - inside a wall), read between the centres bilinearly (`hit_loglik`):
+        # looked up at the centres, every beam end within a (sub)cell of a face scored alike, a flat
+        # band 2 subcells (5 cm) wide at every wall, and where the lasers see one wall the estimate
+        # drifted anywhere in it (issue 15: 2.0-2.4 cm from exact odometry after four short moves)
+        self.signed = np.clip(np.where(walls, -inside, outside), -max_dist, max_dist).ravel()
+        self.sigma_hit, self.z_hit, self.z_rand = float(sigma_hit), float(z_hit), float(z_rand / max(range_max, 1e-3))
         free_dist = np.clip(outside, 0.0, max_dist)   # a beam passing inside a wall: always a contradiction
-        # one table [free_weight * free | hit | zeros]: every lookup of a scan is one gather
-        self.table = np.zeros(3 * n, dtype=np.float32)
         g = np.exp(-0.5 * (free_dist / np.float32(max(sigma_free, 1e-3))) ** 2)
-        self.table[:n] = np.float32(free_weight) * np.log1p(np.float32(-0.95) * g).ravel()
-        g = np.exp(-0.5 * (dist / np.float32(sigma_hit)) ** 2)
-        self.table[n:2 * n] = np.log(np.float32(z_hit) * g + np.float32(z_rand / max(range_max, 1e-3))).ravel()
-        self.free, self.hit = self.table[:n], self.table[n:2 * n]   # views (log-likelihoods)
+        self.free = (np.float32(free_weight) * np.log1p(np.float32(-0.95) * g)).ravel()   # log-likelihoods
 
-    def offsets(self, samples: int, hit: np.ndarray) -> np.ndarray:
-        """Per beam, the table offsets of its `samples` free-space points and of its end point
-        (into the zeros for a beam without a return)."""
-        n = self.hit.size
-        out = np.zeros((hit.size, samples + 1), dtype=np.int64)
-        out[:, samples] = np.where(hit, n, 2 * n)
-        return out
+    def hit_loglik(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Log-likelihood of beams ending at map points: a Gaussian of the distance to the nearest
+        wall face (bilinear between subcell centres, so exact for a face between two of them)
+        mixed with a uniform random-reading term."""
+        u, v = self._cell_coords(xs, ys)
+        h, w = self.shape
+        c0 = np.clip(np.floor(u - 0.5).astype(np.int64), 0, w - 2)
+        r0 = np.clip(np.floor(v - 0.5).astype(np.int64), 0, h - 2)
+        fu = np.clip(u - 0.5 - c0, 0.0, 1.0).astype(np.float32)
+        fv = np.clip(v - 0.5 - r0, 0.0, 1.0).astype(np.float32)
+        i = r0 * w + c0
+        s = self.signed
+        d = (1 - fv) * ((1 - fu) * s[i] + fu * s[i + 1]) + fv * ((1 - fu) * s[i + w] + fu * s[i + w + 1])
+        g = np.exp(np.float32(-0.5 / self.sigma_hit ** 2) * d * d)
+        return np.log(np.float32(self.z_hit) * g + np.float32(self.z_rand))
 
-    def index(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
-        """Flat field index of map points (clipped to the border, which is wall or unknown)."""
+    def _cell_coords(self, xs: np.ndarray, ys: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Map points -> (column, row) in subcells, fractional."""
         ox, oy, yaw = self.origin
         dx, dy = xs - ox, ys - oy
         if yaw:
             c, s = math.cos(-yaw), math.sin(-yaw)
             dx, dy = c * dx - s * dy, s * dx + c * dy
-        h, w = self.shape
         inv = np.float32(1.0 / self.res)
-        rows = np.clip((dy * inv).astype(np.int64), 0, h - 1)
-        cols = np.clip((dx * inv).astype(np.int64), 0, w - 1)
+        return dx * inv, dy * inv
+
+    def index(self, xs: np.ndarray, ys: np.ndarray) -> np.ndarray:
+        """Flat field index of map points (clipped to the border, which is wall or unknown)."""
+        u, v = self._cell_coords(xs, ys)
+        h, w = self.shape
+        rows = np.clip(v.astype(np.int64), 0, h - 1)
+        cols = np.clip(u.astype(np.int64), 0, w - 1)
         return rows * w + cols

@@ -131,9 +131,10 @@ class Localizer:
 
     def _measure(self, scan: LaserScan) -> None:
         """Likelihood field on the beam ends, plus free space along every beam: a beam that
-        returned at r (or nothing within range) says no wall lies on it before r. All points
-        (K free-space samples + the end of each beam) go through one index computation and one
-        gather from the stacked tables, so the cost is a few numpy passes over N x B x (K+1)."""
+        returned at r (or nothing within range) says no wall lies on it before r. The K
+        free-space samples of all beams are one gather from the free-space table, the beam ends
+        one bilinear read of the signed wall distance, so the cost is a few numpy passes over
+        N x B x (K+1)."""
         c = self.config
         ranges = np.asarray(scan.ranges, dtype=np.float64)
         hit = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges < scan.range_max)
@@ -146,13 +147,13 @@ class Localizer:
         dist = np.empty((beams.size, k + 1), dtype=np.float32)
         dist[:, :k] = scan.range_min + end[:, None] * (np.arange(1, k + 1) / max(k, 1))[None, :]
         dist[:, k] = np.where(hit[beams], r, 0.0)
-        table, offsets = self.field.table, self.field.offsets(k, hit[beams])
         p = self.particles.astype(np.float32)
         ang = p[:, 2:3] + (scan.angle_min + scan.angle_increment * beams).astype(np.float32)[None, :]
         xs = p[:, 0, None, None] + dist[None] * np.cos(ang)[:, :, None]
         ys = p[:, 1, None, None] + dist[None] * np.sin(ang)[:, :, None]
-        ix = self.field.index(xs, ys) + offsets[None]
-        score = table[ix].sum(axis=(1, 2), dtype=np.float64)
+        score = self.field.free[self.field.index(xs[:, :, :k], ys[:, :, :k])].sum(axis=(1, 2), dtype=np.float64)
+        ends = self.field.hit_loglik(xs[:, :, k], ys[:, :, k])          # beams without a return: nothing
+        score += (ends * hit[beams][None, :]).sum(axis=1, dtype=np.float64)
         # annealing: while the cloud is still spread out, a flatter likelihood keeps the
         # hypotheses near the truth alive instead of locking onto the first good-looking one
         score *= c.beam_temperature * min(1.0, (c.converged_std_xy / max(self.spread(), 1e-6)) ** 2)

@@ -51,7 +51,8 @@ class Navigator:
         self._last_scan_stamp: float | None = None
         self._last_depth_stamp: float | None = None
         self._last_obstacle_t = -math.inf
-        self._odom_history: deque[tuple[float, Pose2D]] = deque(maxlen=16)
+        # readings of the last ~4 robot s at 15 Hz: a depth frame over Wi-Fi is 1.2-1.6 s old on arrival
+        self._odom_history: deque[tuple[float, Pose2D]] = deque(maxlen=64)
         self._bracket = math.inf   # robot s: the tightest recent clock bracket of an odometry read
         self.last_scan = None      # the obstacle-layer scan last used (for /map.png)
         self.cycles = 0

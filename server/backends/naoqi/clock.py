@@ -23,11 +23,13 @@ from dataclasses import dataclass
 from typing import Any
 
 from server.backends.base import BackendUnavailable
+from server.backends.naoqi.util import BackgroundLoop
 
 log = logging.getLogger("server.backends.naoqi")
 
 PROBE_KEY = "polinav/ClockProbe"
-RESAMPLE_AFTER_S = 0.0   # robot s: a stamp waits for a sample newer than its data's request (see _robot_to_local)
+SAMPLE_PERIOD_S = 0.15   # robot s between two samples of the sampler thread (off the control loop)
+RESAMPLE_AFTER_S = 0.5   # robot s: a stamp waits for a fresh sample only when the newest is older (see _robot_to_local)
 
 
 @dataclass(frozen=True)
@@ -105,8 +107,8 @@ class RobotClock:
 
 
 class RobotClockPart:
-    """The backend's clock samples (one insertData + getTimestamp each): before a stamp is mapped
-    when the last sample is older than the data's request, and with every condition read (the rate)."""
+    """The backend's clock samples (one insertData + getTimestamp each): every SAMPLE_PERIOD_S by a
+    thread of their own, and before a stamp is mapped when the newest is older than RESAMPLE_AFTER_S."""
     _time_scale: float
     _status: str
 
@@ -115,9 +117,11 @@ class RobotClockPart:
         self._clock_probes = True        # False: this robot has no usable ALMemory time stamps
         self._clock_n = 0
         self._clock_sampling = threading.Lock()
+        self._clock_sampler = BackgroundLoop("naoqi-clock", self._sample_clock_quietly,
+                                             lambda: SAMPLE_PERIOD_S / self._time_scale)
 
     def _sample_clock_quietly(self) -> None:
-        """The condition watcher's (safety.py) every-0.5-robot-s sample, for the clock's rate."""
+        """The sampler thread's sample (the stamps' offset and the clock's rate)."""
         if not self._clock_probes or self._status != "ok":
             return
         try:
@@ -162,8 +166,10 @@ class RobotClockPart:
         tightest bracket comes from a sample taken right there. Sampling less was tried
         (test_naoqi_nav's four short moves, localised - odometry at most): 0.4-1.8 cm with a sample
         per stamp (3 runs), 1.3-1.5 cm with samples up to 0.25 robot s old (2), 2.7 cm with the
-        watcher's alone (1, a failure). Its cost, 2 small calls per sweep or frame, is off the
-        control loop for the depth frames (fetched in their own thread, sensors.py). Data cannot be newer than its request
+        watcher's alone (1, a failure). A sample per stamp cost the control loop 2 round trips a
+        laser sweep (issue 15: over Wi-Fi 40-60 robot ms a cycle), so a sampler thread now takes
+        one every SAMPLE_PERIOD_S and a stamp waits for one only when the newest is older than
+        RESAMPLE_AFTER_S. Data cannot be newer than its request
         (clamped: the clock jumped between the stamp and the sample). Without a usable robot
         clock (or on another time base, > 30 s off): `fallback`, the smallest age seen (a
         ClockOffset)."""
@@ -178,6 +184,12 @@ class RobotClockPart:
             t = fallback.local(robot_stamp, asked)
         self._robot_clock.note_age(what, asked - t)
         return t
+
+    def _start_clock_sampler(self) -> None:
+        self._clock_sampler.start()
+
+    def _stop_clock_sampler(self) -> None:
+        self._clock_sampler.stop()
 
     def _sample_for_stamp(self) -> None:
         try:

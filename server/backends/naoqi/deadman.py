@@ -15,10 +15,10 @@ robot to stop it. So:
 from __future__ import annotations
 
 import logging
-import threading
 from typing import Any
 
 from server.backends.base import BackendUnavailable
+from server.backends.naoqi.util import BackgroundLoop
 
 log = logging.getLogger("server.backends.naoqi")
 FEED_KEY, STATUS_KEY = "polinav/DeadmanFeed", "polinav/DeadmanStatus"   # as deadman_robot.py
@@ -36,8 +36,8 @@ class DeadmanPart:
         if not 0.1 <= float(timeout) <= 10.0:
             raise ValueError(f"deadman_timeout must be within [0.1, 10] robot s, got {timeout!r}")
         self._deadman_timeout = float(timeout)
-        self._deadman_stop = threading.Event()
-        self._deadman_thread: threading.Thread | None = None
+        self._feeder = BackgroundLoop("naoqi-deadman", self._feed_once,
+                                      lambda: self._deadman_timeout / 4.0 / self._time_scale, first_wait=True)
         self._was_connected = False
         self._feed_n = 0
         self._beat: tuple = (None, -1e9, False)   # (heartbeat, local time read, it moved since the look before)
@@ -68,30 +68,24 @@ class DeadmanPart:
             self._beat = (None, self.time() - 1.0, False)   # never ran on this robot since NAOqi started
 
     def _start_deadman(self) -> None:
-        self._deadman_stop.clear()
-        self._deadman_thread = threading.Thread(target=self._feed_loop, name="naoqi-deadman", daemon=True)
-        self._deadman_thread.start()
+        self._feeder.start()
 
     def _stop_deadman(self) -> None:
         """The server's clean exit: release the robot's dead-man (it would only stop a still robot)."""
-        self._deadman_stop.set()
-        if self._deadman_thread is not None:
-            self._deadman_thread.join(timeout=2.0)
+        self._feeder.stop()
         try:
             self._call("ALMemory", "insertData", FEED_KEY, [-1, self._deadman_timeout], timeout=1.0)
         except BackendUnavailable:
             pass
 
-    def _feed_loop(self) -> None:
-        period = self._deadman_timeout / 4.0
-        while not self._deadman_stop.wait(period / self._time_scale):
-            if not self._has("ALMemory"):
-                continue
-            self._feed_n += 1
-            try:   # bounded: a silent link blocks this feed, and the robot stops itself meanwhile
-                self._call("ALMemory", "insertData", FEED_KEY, [self._feed_n, self._deadman_timeout])
-            except BackendUnavailable:
-                pass
+    def _feed_once(self) -> None:
+        if not self._has("ALMemory"):
+            return
+        self._feed_n += 1
+        try:   # bounded: a silent link blocks this feed, and the robot stops itself meanwhile
+            self._call("ALMemory", "insertData", FEED_KEY, [self._feed_n, self._deadman_timeout])
+        except BackendUnavailable:
+            pass
 
     def _stop_not_confirmed(self, exc: BackendUnavailable) -> BackendUnavailable:
         """stopMove got no answer in time (or the link is down): said plainly; a reconnect stops first."""

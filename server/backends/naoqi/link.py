@@ -20,7 +20,7 @@ from typing import Any
 
 from server.backends.base import BackendHealth, BackendUnavailable
 from server.backends.naoqi.auth import RobotAddress, explain_login_failure, install_login
-from server.backends.naoqi.util import Waitable, close_quietly, explain
+from server.backends.naoqi.util import BackgroundLoop, Waitable, close_quietly, explain
 
 log = logging.getLogger("server.backends.naoqi")
 
@@ -48,7 +48,8 @@ class NaoqiLink:
         self._reconnects, self._generation, self._timeouts = 0, 0, 0
         self._keep: list[Any] = []   # ALMemory subscribers: a dropped one unsubscribes
         self._started = self._closing = False
-        self._thread: threading.Thread | None = None
+        self._reconnector = BackgroundLoop("naoqi-reconnect", self._reconnect_once, lambda: 0.0)
+        self._delay = self._backoff[0]
         # remote calls made, by (thread name, "Service.method"): what a control cycle costs in
         # round trips (over Wi-Fi each is 20-30 ms; benchmarks/bench_naoqi_wifi.py)
         self.call_counts: Counter[tuple[str, str]] = Counter()
@@ -74,8 +75,7 @@ class NaoqiLink:
         self._connect()
         with self._lock:
             self._started = True
-            self._thread = threading.Thread(target=self._reconnect_loop, name="naoqi-reconnect", daemon=True)
-            self._thread.start()
+        self._reconnector.start()
 
     def shutdown(self) -> None:
         with self._lock:
@@ -94,8 +94,7 @@ class NaoqiLink:
             except BackendUnavailable as exc:
                 log.warning("could not restore the robot on exit: %s", exc)
         self._drop_session("shut down")
-        if self._thread is not None:
-            self._thread.join(timeout=2.0)
+        self._reconnector.stop()
         with self._lock:
             self._started = False
 
@@ -170,27 +169,28 @@ class NaoqiLink:
         if session is not None:
             close_quietly(session)
 
-    def _reconnect_loop(self) -> None:
-        delay = self._backoff[0]
-        while True:
+    def _reconnect_once(self) -> bool:
+        """One round of the reconnect thread: wait until the link is lost, then one try, and
+        after a failure a wait of the bounded exponential backoff (woken by a shutdown). False:
+        the backend closes."""
+        with self._lock:
+            while self._status == "ok" and not self._closing:
+                self._wake.wait()
+            if self._closing:
+                return False
+        self._drop_session(self._reason or "disconnected")
+        try:
+            self._connect()
             with self._lock:
-                while self._status == "ok" and not self._closing:
-                    self._wake.wait()
-                if self._closing:
-                    return
-            self._drop_session(self._reason or "disconnected")
-            try:
-                self._connect()
-                with self._lock:
-                    self._reconnects += 1
-                delay = self._backoff[0]
-                continue
-            except BackendUnavailable as exc:
-                with self._lock:
-                    self._reason = f"{exc}; retrying in {delay:.1f} s"
-                    if self._wake.wait_for(lambda: self._closing, timeout=delay):
-                        return
-                delay = min(delay * 2.0, self._backoff[1])
+                self._reconnects += 1
+            self._delay = self._backoff[0]
+        except BackendUnavailable as exc:
+            with self._lock:
+                self._reason = f"{exc}; retrying in {self._delay:.1f} s"
+                if self._wake.wait_for(lambda: self._closing, timeout=self._delay):
+                    return False
+            self._delay = min(self._delay * 2.0, self._backoff[1])
+        return True
 
     # --- calls ----------------------------------------------------------------------
     def _call(self, service: str, method: str, *args: Any, timeout: float | None = None) -> Any:

@@ -22,6 +22,7 @@ import threading
 from typing import Any
 
 from server.backends.base import BackendUnavailable, Pose2D, RobotCondition, RobotNotReady, compose, inverse
+from server.backends.naoqi.util import BackgroundLoop
 
 log = logging.getLogger("server.backends.naoqi")
 
@@ -73,8 +74,8 @@ class SafetyPart:
         self._safety_event: tuple[str, float] | None = None   # (sentence, robot time)
         self._pending_stop: str | None = None                 # a MoveFailed with no moveTo running
         self._fallen = self._rested_since_fall = False        # a robotHasFallen event, see _on_fallen
-        self._watcher: threading.Thread | None = None
-        self._watch_stop = threading.Event()
+        self._watcher = BackgroundLoop("naoqi-condition", self._watch_once,
+                                       lambda: self._condition_period / self._time_scale)
 
     # --- connect / events -------------------------------------------------------------
     def _connect_safety(self, services: dict[str, Any]) -> list[Any]:
@@ -128,20 +129,13 @@ class SafetyPart:
 
     # --- the watcher -----------------------------------------------------------------
     def _start_watcher(self) -> None:
-        self._watch_stop.clear()
-        self._watcher = threading.Thread(target=self._watch, name="naoqi-condition", daemon=True)
         self._watcher.start()
 
     def _stop_watcher(self) -> None:
-        self._watch_stop.set()
-        if self._watcher is not None:
-            self._watcher.join(timeout=2.0)
+        self._watcher.stop()
 
-    def _watch(self) -> None:
-        while not self._watch_stop.is_set():
-            self._refresh_quietly()
-            self._sample_clock_quietly()   # clock.py: the robot clock's rate
-            self._watch_stop.wait(self._condition_period / self._time_scale)
+    def _watch_once(self) -> None:
+        self._refresh_quietly()
 
     def _refresh_quietly(self) -> None:
         try:

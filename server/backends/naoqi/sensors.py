@@ -42,7 +42,7 @@ class SensorsPart:
         self._depth_cfg = depth
         self._depth_handle: str | None = None
         self._depth_cache: LaserScan | None = None
-        self._depth_fetched = -1e9    # local time of the last fetch
+        self._depth_fetched = -1e9    # local time the last frame arrived
         self._depth_fetch_lock = threading.Lock()   # one fetch at a time (held by the fetching thread)
         self._depth_gen = 0                          # bumped when the link drops: a late fetch is dropped
         self._depth_error: BackendUnavailable | None = None   # a background fetch's failure, for the next caller
@@ -147,7 +147,7 @@ class SensorsPart:
         now, cached = self.time(), self._depth_cache
         if cached is not None and self._depth_fresh(cached, now):
             return cached
-        if cached is not None and now - cached.stamp < DEPTH_STALE_PERIODS / self._depth_fps:
+        if cached is not None and now - self._depth_fetched < DEPTH_STALE_PERIODS / self._depth_fps:
             if self._depth_fetch_lock.acquire(blocking=False):   # else a fetch is already on its way
                 threading.Thread(target=self._fetch_depth_in_background, name="naoqi-depth", daemon=True).start()
             return cached
@@ -164,7 +164,7 @@ class SensorsPart:
     def _fetch_and_keep(self, now: float, gen: int) -> LaserScan | None:
         scan = self._fetch_depth_scan()
         if gen == self._depth_gen:           # not a frame of a connection that dropped meanwhile
-            self._depth_cache, self._depth_fetched = scan, now
+            self._depth_cache, self._depth_fetched = scan, self.time()   # when it arrived
         return scan
 
     def _fetch_depth_in_background(self) -> None:
@@ -181,13 +181,13 @@ class SensorsPart:
             self._depth_fetch_lock.release()
 
     def _fetch_depth_scan(self) -> LaserScan | None:
+        """One frame as a scan in the robot frame of the frame's own time, stamped with that time
+        (on the server's clock): the navigator pairs it with the odometry of that moment, as it
+        does a laser sweep. It was re-expressed at the present pose and stamped now; that stamp was
+        newer than the control cycle's odometry half the time, and each such frame cost the loop
+        one more odometry round trip (issue 15)."""
         handle = self._depth_subscribe()
         before = self._call("ALMotion", "getPosition", CAMERA_CHAIN, FRAME_ROBOT, True)
-        # an odometry reading right at the request: the frame's time lies between the readings
-        # around it (without this one the newest reading was up to a control period older than
-        # the frame, and the motion since it was taken out of the frame twice: 0.05-0.1 rad when
-        # turning, which marked the corridor's walls as obstacles inside it)
-        self._read_odometry_raw()
         asked = self.time()   # a frame cannot be newer than the request for it: the clock offset
         image = self._call("ALVideoDevice", "getImageRemote", handle)   # is min(asked - stamp)
         after = self._call("ALMotion", "getPosition", CAMERA_CHAIN, FRAME_ROBOT, True)
@@ -200,12 +200,7 @@ class SensorsPart:
         self.last_depth_image = img
         self._call_quiet("ALVideoDevice", "releaseImage", handle)
         stamp = self._robot_to_local(img.stamp, asked, self._clock, "depth")
-        then = self._odometry_at(stamp)
-        now_odom = self._read_odometry_raw()
-        now = self.time()
         camera = mean_pose6d(list(before), list(after))
-        if then is not None:   # the frame re-expressed in the robot frame of now (the robot moved since)
-            camera, stamp = move_camera(camera, compose(inverse(now_odom), then)), now
         return image_to_scan(img, camera, self._depth_cfg, stamp)
 
     def _call_quiet(self, service: str, method: str, *args: Any) -> None:

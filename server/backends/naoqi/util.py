@@ -1,9 +1,11 @@
 """Small helpers of the naoqi backend: plain-float conversion (qi cannot serialise numpy
-scalars), 2-D pose algebra for the odometry-to-map transform, and `Waitable`, a qi.Future whose
-failures become `BackendUnavailable` with a sentence a person understands."""
+scalars), `Waitable`, a qi.Future whose failures become `BackendUnavailable` with a sentence a
+person understands, and `BackgroundLoop`, the backend's periodic daemon threads."""
 from __future__ import annotations
 
+import logging
 import math
+import threading
 from typing import Any, Callable
 
 from server.backends.base import BackendUnavailable, Pose2D
@@ -13,6 +15,8 @@ from server.backends.base import BackendUnavailable, Pose2D
 # (Pepper's URDF, and so the sim, allows 0.6371 down); beyond |HeadYaw| 33 deg NAOqi lowers the
 # pitch range further (to -35..13.5 deg at 119.5 deg), for the casing and the tablet.
 JOINT_LIMITS = {"HeadYaw": (-2.0857, 2.0857), "HeadPitch": (-0.7068, 0.4451)}
+JOIN_S = 2.0   # wall s a stopping loop is waited for (a call in flight is bounded by the call timeout)
+log = logging.getLogger("server.backends.naoqi")
 
 
 def finite(value: Any, what: str) -> float:
@@ -76,3 +80,42 @@ def clip(v: float, limit: float) -> float:
 def clip_joint(name: str, angle: float) -> float:
     lo, hi = JOINT_LIMITS.get(name, (-math.inf, math.inf))
     return min(hi, max(lo, angle))
+
+
+class BackgroundLoop:
+    """`body()` every `period()` wall s in a daemon thread until `stop()`: the condition
+    watcher, the dead-man's feed, the robot clock's sampler. One shape for all (a stop Event
+    woken at once, a bounded join); a body that raises is logged and the loop goes on, since
+    these threads must outlive a bad answer from the robot. `first_wait`: sleep before the
+    first body (a feed), or run it at once (a watcher). A body that returns False ends the loop
+    (the reconnect thread, once the backend closes)."""
+
+    def __init__(self, name: str, body: Callable[[], bool | None], period: Callable[[], float],
+                 first_wait: bool = False) -> None:
+        self.name, self._body, self._period, self._first_wait = name, body, period, first_wait
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def start(self) -> None:
+        if self._thread is not None and self._thread.is_alive():
+            return
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._run, name=self.name, daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None and self._thread is not threading.current_thread():
+            self._thread.join(timeout=JOIN_S)
+        self._thread = None
+
+    def _run(self) -> None:
+        if self._first_wait and self._stop.wait(self._period()):
+            return
+        while not self._stop.is_set():
+            try:
+                if self._body() is False:
+                    return
+            except Exception:  # noqa: BLE001 - see the class docstring
+                log.exception("%s: one round failed", self.name)
+            self._stop.wait(self._period())
