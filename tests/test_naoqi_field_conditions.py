@@ -210,14 +210,9 @@ def test_a_wifi_drop_mid_move_to_stops_the_robot(field_robot):
 
 
 def test_the_dead_mans_rule():
-    """deadman_robot.py's rule on hand-made feeds: one stop per silence, re-armed by a new feed,
+    """deadman_robot.py's rule on hand-made feeds (its own `--self-test` cases, run on the robot's
+    Python too: tests/test_naoqi_deadman_py27.py): one stop per silence, re-armed by a new feed,
     never armed by a released (-1) or missing feed."""
-    from server.backends.naoqi.deadman_robot import Deadman
+    from server.backends.naoqi.deadman_robot import SELF_TEST, self_test
 
-    rule = Deadman()
-    assert not rule.seen(None, 0.0) and not rule.seen(None, 5.0)          # never fed: nothing to guard
-    assert not rule.seen([1, 1.0], 10.0) and not rule.seen([1, 1.0], 10.9)
-    assert rule.seen([1, 1.0], 11.1) and not rule.seen([1, 1.0], 11.5)   # stops once per silence
-    assert not rule.seen([2, 1.0], 12.0) and rule.seen([2, 1.0], 13.2)   # fed again: armed again
-    assert not rule.seen([-1, 1.0], 14.0) and not rule.seen([-1, 1.0], 20.0)   # released
-    assert not rule.seen(["x"], 21.0) and rule.trips == 2
+    assert self_test() == [] and sum(stop for _, _, stop in SELF_TEST) == 3

@@ -89,6 +89,18 @@ class ALVideoDevice:
         with self._lock:
             return self._subs.pop(str(handle), None) is not None
 
+    def setFrameRate(self, handle: str, fps: int) -> bool:
+        """NAOqi's ALVideoDevice.setFrameRate(handle, frameRate): the subscription's rate from now on."""
+        self._log.add("ALVideoDevice.setFrameRate", (handle, fps))
+        if not 1 <= int(fps) <= 30:
+            raise ValueError(f"ALVideoDevice: fps must be 1..30, got {fps}")
+        with self._lock:
+            stream = self._subs.get(str(handle))
+            if stream is None:
+                raise RuntimeError(f"ALVideoDevice: no subscriber {handle!r}")
+            stream.fps = int(fps)
+        return True
+
     def getSubscribers(self) -> list[str]:
         with self._lock:
             return sorted(self._subs)

@@ -18,6 +18,7 @@ SUBSCRIBER_NAME = "polinav_depth"
 DEPTH_STALE_PERIODS = 3.0   # a frame up to this many periods old is answered while the next is fetched
 LASER_PERIOD_S = 0.16       # "Framerate 6.25Hz per laser" (NAOqi 2.5, family/pepper_technical/laser_pep.html)
 SWEEP_NOT_DUE = 0.8         # a read sooner than this share of the period after a sweep's stamp: the same sweep
+MAPPING_FRAME_AGE_S = 0.5   # robot s: while mapping, a depth frame further than this from the sweep is not merged
 
 
 def move_camera(camera6d: list[float], delta: Pose2D) -> list[float]:
@@ -38,7 +39,7 @@ class SensorsPart:
         if not 0 < float(depth_fps) <= 30:
             raise ValueError(f"depth_fps must be within (0, 30], got {depth_fps!r}")
         self._depth_sensor = SENSORS[depth_sensor]
-        self._depth_fps = float(depth_fps)
+        self._depth_fps = self._depth_fps_configured = float(depth_fps)
         self._depth_cfg = depth
         self._depth_handle: str | None = None
         self._depth_cache: LaserScan | None = None
@@ -50,11 +51,14 @@ class SensorsPart:
         self._laser_clock = ClockOffset()
         self._laser_timestamps = True
         self.last_depth_image: Any = None  # the last DepthImage (check_robot, benchmarks)
+        self._depth_raw: tuple[Any, list[float], float] | None = None   # (image, camera 6D, local time)
+        self._depth_for_scans = False   # mapping: each depth scan re-expressed at the last laser sweep
         self._laser_last: tuple[list | None, float | None, LaserScan | None] = (None, None, None)
 
     def _forget_depth(self) -> None:
         """The connection dropped: the subscription died with it."""
         self._depth_handle, self._depth_cache, self._depth_error = None, None, None
+        self._depth_raw = None
         self._depth_gen += 1
         self._laser_last = (None, None, None)
         self._clock.reset()
@@ -130,7 +134,47 @@ class SensorsPart:
         if handle is not None:
             self._call("ALVideoDevice", "unsubscribe", handle, timeout=1.0)
 
+    def set_depth_rate(self, hz: float | None) -> None:
+        """Map building (server/mapping/session.py) asks for a depth frame per laser sweep: the
+        camera's rate goes to `hz` (ALVideoDevice.setFrameRate, at most 30) and each depth scan is
+        the newest frame re-expressed by odometry in the robot frame of the last laser sweep and
+        stamped with the sweep's time, so the map builder merges it with that sweep (it merges a
+        depth scan only at its scan's stamp, as the sim renders one). None: the configured rate,
+        and scans at their own time again (the navigator pairs them with odometry itself)."""
+        if hz is not None and (isinstance(hz, bool) or not isinstance(hz, (int, float)) or not math.isfinite(hz) or hz <= 0):
+            raise ValueError(f"hz must be a positive number of frames per robot second or None, got {hz!r}")
+        fps = self._depth_fps_configured if hz is None else min(float(hz), 30.0)
+        with self._lock:
+            self._depth_fps, self._depth_for_scans = fps, hz is not None
+            handle = self._depth_handle
+        if handle is not None:
+            try:
+                self._call("ALVideoDevice", "setFrameRate", handle, max(1, int(round(fps))))
+            except BackendUnavailable as exc:   # the frames keep the old rate; the scans still pair
+                log.warning("could not set the depth camera's rate to %g fps: %s", fps, exc)
+
     def get_depth_scan(self) -> LaserScan | None:
+        scan = self._depth_scan_at_own_time()
+        if scan is None or not self._depth_for_scans:
+            return scan
+        return self._depth_at_last_sweep()
+
+    def _depth_at_last_sweep(self) -> LaserScan | None:
+        """The newest frame in the robot frame of the last laser sweep, stamped with its time;
+        None when the frame is more than MAPPING_FRAME_AGE_S from the sweep (no depth for it)."""
+        raw, sweep = self._depth_raw, self._laser_last[2]
+        if raw is None or sweep is None:
+            return None
+        img, camera, frame_t = raw
+        if abs(sweep.stamp - frame_t) > MAPPING_FRAME_AGE_S:
+            return None
+        then, at_sweep = self._odometry_at(frame_t), self._odometry_at(sweep.stamp)
+        if then is None or at_sweep is None:
+            return None
+        return image_to_scan(img, move_camera(camera, compose(inverse(at_sweep), then)), self._depth_cfg,
+                             sweep.stamp)
+
+    def _depth_scan_at_own_time(self) -> LaserScan | None:
         """The depth camera's latest frame as a scan; callers within 1/depth_fps of its time stamp get
         the same scan (the camera delivers depth_fps frames a second). When that frame is older, the
         next one is fetched in a thread of its own and the caller gets the last one (up to
@@ -201,6 +245,7 @@ class SensorsPart:
         self._call_quiet("ALVideoDevice", "releaseImage", handle)
         stamp = self._robot_to_local(img.stamp, asked, self._clock, "depth")
         camera = mean_pose6d(list(before), list(after))
+        self._depth_raw = (img, camera, stamp)
         return image_to_scan(img, camera, self._depth_cfg, stamp)
 
     def _call_quiet(self, service: str, method: str, *args: Any) -> None:
