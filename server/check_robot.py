@@ -142,11 +142,14 @@ def _check_deadman(memory: Any, r: Report) -> None:
     time.sleep(0.6)
     second = _try(memory, "getData", DEADMAN_STATUS_KEY)[0] if memory else None
     if first is not None and second is not None and list(second)[0] != list(first)[0]:
-        r.add("dead-man on the robot", f"running (stopped the base {list(second)[1]} times since it started)")
+        status = list(second)
+        python = f" on the robot's Python {status[3]}" if len(status) > 3 else ""   # older copies: 3 values
+        r.add("dead-man on the robot", f"running{python} (stopped the base {status[1]} times since it started)")
         return
     r.add("dead-man on the robot", "not running")
     r.fix("polinav's dead-man does not run on the robot: a Wi-Fi drop mid-move leaves the base driving on; "
-          "start server/backends/naoqi/deadman_robot.py there (docs/naoqi.md)")
+          "copy server/backends/naoqi/deadman_robot.py there, check it on the robot's Python with "
+          "`python deadman_robot.py --self-test` (NAOqi 2.5: Python 2.7), then start it (docs/naoqi.md)")
 
 
 def _check_lasers(memory: Any, r: Report) -> None:

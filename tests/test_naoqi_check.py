@@ -3,6 +3,7 @@ fix, and that it changed nothing on the robot."""
 from __future__ import annotations
 
 import io
+import platform
 import subprocess
 import sys
 import threading
@@ -48,6 +49,7 @@ def test_report_on_a_ready_robot_then_one_with_things_to_fix(tmp_path):
                           extra_args=("--depth-sensor", "stereo")) as robot:
         done = run_check(robot.url)
         assert done.returncode == 1 and "dead-man does not run on the robot" in done.stdout, done.stdout
+        assert "--self-test` (NAOqi 2.5: Python 2.7)" in done.stdout
         deadman, room = start_deadman(robot), threading.Event()
         threading.Thread(target=room_sound, args=(robot, room), daemon=True).start()
         try:
@@ -58,7 +60,8 @@ def test_report_on_a_ready_robot_then_one_with_things_to_fix(tmp_path):
             deadman.wait(5)
         assert done.returncode == 0, done.stdout + done.stderr
         out = done.stdout
-        for expected in ("dead-man on the robot      running", "[value, s, us] as assumed",
+        for expected in (f"dead-man on the robot      running on the robot's Python {platform.python_version()}",
+                         "[value, s, us] as assumed",
                          "depth frames on ALMemory's clock as assumed",
                          "CameraDepth name           answers as assumed",
                          "(channels, samples, timeStamp, buffer) as assumed; configuration 3 at 16 kHz "
