@@ -1,8 +1,8 @@
 """The fake NAOqi robot in the field (robot_sim/fake_naoqi/field.yaml): the Xtion's noise,
 quantisation and holes and 0.07 s camera latency, over a building's Wi-Fi ("building": ~2 depth
 frames/s) or a cable ("ethernet"). The depth virtual laser must still see the walls over Wi-Fi;
-the localizer and the navigation past a box must still work on the cable (over the Wi-Fi the
-navigator's 9-20 round trips per cycle starve its loop: docs/naoqi.md, not a test); and a Wi-Fi
+the localizer and the navigation past a box must work on the cable and over the Wi-Fi (once the
+navigator's 9-20 round trips per cycle starved its loop there: now ~4); and a Wi-Fi
 drop mid-moveTo must not let the robot drive on: polinav's dead-man on the robot
 (deadman_robot.py) stops it, and on reconnect the backend stops the base before anything else."""
 from __future__ import annotations
@@ -145,6 +145,40 @@ def test_navigation_past_a_box_with_the_xtions_noise_on_a_cable(cabled_robot):
         x, y, _ = insp.truePosition()
         assert math.hypot(x - beyond.x, y - beyond.y) < 0.1
         assert max(errors) < 0.25, max(errors)
+    finally:
+        nav.shutdown()
+        backend.shutdown()
+        insp.removeBox(box_id)
+
+
+def test_navigation_past_a_box_over_the_buildings_wifi(field_robot):
+    """The same drive over the building's Wi-Fi: the navigator's control loop costs few qi round
+    trips per cycle (one odometry read, the laser sweep with its stamp in one round trip, a `move`
+    only when it changes), so its rate holds while the depth frames fill the link (issue 15:
+    14 round trips a cycle before, 1.4 cycles per robot s, and under load it did not arrive)."""
+    insp = field_robot.inspector()
+    here = insp.truePosition()   # the module's robot: where the drive on the cable left it (or the start)
+    backend, nav = depth_navigator(field_robot.url, tuple(here), SCALE)
+    box = (6.5, 6.0, 0.4, 0.4)
+    beyond = Pose2D(8.0, 6.0, 0.0) if here[0] < box[0] else Pose2D(5.0, 6.0, math.pi)   # past the box
+    box_id = insp.addBox(*box)
+    nav.start()
+    try:
+        backend.call_counts.clear()
+        cycles0 = nav.cycles
+        goal = nav.go_to_pose(beyond, Goal(kind="navigate", target={}))
+        clearance, deadline = math.inf, time.monotonic() + 120
+        while not goal.wait(0.1) and time.monotonic() < deadline:
+            x, y, th = insp.truePosition()
+            clearance = min(clearance, box_clearance(Pose2D(x, y, th), box))
+        calls = sum(n for (thread, _), n in backend.call_counts.items() if thread == "navigator")
+        per_cycle = calls / max(nav.cycles - cycles0, 1)
+        print(f"wifi drive: {goal.status}, clearance {clearance:.3f} m, {per_cycle:.1f} round trips per cycle")
+        assert goal.status == "succeeded", goal.reason
+        assert clearance > 0.0
+        x, y, _ = insp.truePosition()
+        assert math.hypot(x - beyond.x, y - beyond.y) < 0.1
+        assert per_cycle < 8.0, backend.call_counts   # 14 before (bench_naoqi_wifi)
     finally:
         nav.shutdown()
         backend.shutdown()
