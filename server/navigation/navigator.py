@@ -258,7 +258,7 @@ class Navigator:
         hist = self._odom_history
         if not hist:
             return latest
-        if stamp > hist[-1][0]:
+        if stamp > hist[-1][0] + BRACKET_SLACK_S:   # (a scan of this reading's time, e.g. a re-expressed frame: none)
             t, odom = self._read_odometry()
             if t > hist[-1][0]:
                 hist.append((t, odom))

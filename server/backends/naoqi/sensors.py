@@ -53,12 +53,13 @@ class SensorsPart:
         self.last_depth_image: Any = None  # the last DepthImage (check_robot, benchmarks)
         self._depth_raw: tuple[Any, list[float], float] | None = None   # (image, camera 6D, local time)
         self._depth_for_scans = False   # mapping: each depth scan re-expressed at the last laser sweep
+        self._depth_latest: tuple[Any, LaserScan] | None = None   # (raw frame, it at the newest odometry)
         self._laser_last: tuple[list | None, float | None, LaserScan | None] = (None, None, None)
 
     def _forget_depth(self) -> None:
         """The connection dropped: the subscription died with it."""
         self._depth_handle, self._depth_cache, self._depth_error = None, None, None
-        self._depth_raw = None
+        self._depth_raw = self._depth_latest = None
         self._depth_gen += 1
         self._laser_last = (None, None, None)
         self._clock.reset()
@@ -154,10 +155,31 @@ class SensorsPart:
                 log.warning("could not set the depth camera's rate to %g fps: %s", fps, exc)
 
     def get_depth_scan(self) -> LaserScan | None:
+        """The newest frame as a scan, re-expressed by odometry in the robot frame of the newest
+        odometry reading and stamped with its time (once per frame: a caller that read odometry
+        just before gets a scan of that moment and needs no further read, and the localizer takes
+        its scans in time order; a frame at its own, older time came before laser sweeps it had
+        already weighed, and the motion back and forth spread the particles: the start-hall moves
+        drifted 2-3.6 cm). While mapping: at the last laser sweep (`set_depth_rate`)."""
         scan = self._depth_scan_at_own_time()
-        if scan is None or not self._depth_for_scans:
+        if scan is None:
+            return None
+        if self._depth_for_scans:
+            return self._depth_at_last_sweep()
+        raw, done = self._depth_raw, self._depth_latest
+        if raw is None:
             return scan
-        return self._depth_at_last_sweep()
+        if done is not None and done[0] is raw:
+            return done[1]
+        with self._lock:
+            newest = self._odom_history[-1] if self._odom_history else None
+        img, camera, frame_t = raw
+        then = self._odometry_at(frame_t)
+        if newest is None or then is None or newest[0] < frame_t:
+            return scan
+        moved = image_to_scan(img, move_camera(camera, compose(inverse(newest[1]), then)), self._depth_cfg, newest[0])
+        self._depth_latest = (raw, moved)
+        return moved
 
     def _depth_at_last_sweep(self) -> LaserScan | None:
         """The newest frame in the robot frame of the last laser sweep, stamped with its time;
