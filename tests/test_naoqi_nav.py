@@ -57,14 +57,15 @@ def finish(server, goal_id: str, timeout: float = 60.0) -> dict:
 def test_short_moves_from_the_start_keep_the_localised_pose_on_the_odometry(server, robot):
     """No odometry noise: the localised pose (lasers + depth virtual laser over qi) must stay
     with the exact odometry. Before the depth stream, one 0.3 m move ended 5 cm off."""
-    errors = []
+    errors, offsets = [], []
     for x, y, th in MOVES:
         goal = server.post("/motion/move_to", json={"x": x, "y": y, "theta": th}).json()
         assert finish(server, goal["id"])["status"] == "succeeded"
         server_robot = server.get("/robot").json()
         p, o = server_robot["pose"], server_robot["odom_pose"]
         errors.append(math.hypot(p["x"] - o["x"], p["y"] - o["y"]))
-    print("localised - odometry after each move (m):", [round(e, 4) for e in errors])
+        offsets.append((round(p["x"] - o["x"], 4), round(p["y"] - o["y"], 4)))
+    print("localised - odometry after each move (m):", [round(e, 4) for e in errors], "map dx, dy:", offsets)
     assert max(errors) <= 0.02, errors
 
 

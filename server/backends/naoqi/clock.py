@@ -15,6 +15,7 @@ re-anchored, an NTP step on the robot) and older samples are not used. The serve
 (monotonic, x time scale) stays the control clock: the robot's wall clock may step."""
 from __future__ import annotations
 
+import itertools
 import logging
 import statistics
 import threading
@@ -28,8 +29,9 @@ from server.backends.naoqi.util import BackgroundLoop
 log = logging.getLogger("server.backends.naoqi")
 
 PROBE_KEY = "polinav/ClockProbe"
+LASER_PROBE_KEY = "polinav/ClockProbeLaser"   # the sample sent with each laser read (sensors.py)
 SAMPLE_PERIOD_S = 0.15   # robot s between two samples of the sampler thread (off the control loop)
-RESAMPLE_AFTER_S = 0.5   # robot s: a stamp waits for a fresh sample only when the newest is older (see _robot_to_local)
+RESAMPLE_AFTER_S = 0.0   # robot s: a stamp waits for a sample newer than its data's request (see _robot_to_local)
 
 
 @dataclass(frozen=True)
@@ -115,7 +117,7 @@ class RobotClockPart:
     def _init_clock(self) -> None:
         self._robot_clock = RobotClock()
         self._clock_probes = True        # False: this robot has no usable ALMemory time stamps
-        self._clock_n = 0
+        self._clock_counter = itertools.count(1)
         self._clock_sampling = threading.Lock()
         self._clock_sampler = BackgroundLoop("naoqi-clock", self._sample_clock_quietly,
                                              lambda: SAMPLE_PERIOD_S / self._time_scale)
@@ -136,29 +138,37 @@ class RobotClockPart:
         if not self._has("ALMemory"):
             return False
         with self._clock_sampling:   # one at a time: each insert must be read back as its own
-            self._clock_n += 1
-            before = self.time()
-            self._call("ALMemory", "insertData", PROBE_KEY, self._clock_n)
-            after = self.time()
-            try:
-                value, sec, usec = self._call("ALMemory", "getTimestamp", PROBE_KEY)
-            except BackendUnavailable as exc:
-                if "did not answer" in str(exc):
-                    raise
-                self._clock_probes = False
-                log.info("no ALMemory.getTimestamp (%s): robot stamps mapped by their smallest age", exc)
-                return False
-            robot_t = float(sec) + float(usec) * 1e-6
-            if robot_t <= 0:
-                self._clock_probes = False
-                log.info("ALMemory does not stamp inserted data: robot stamps mapped by their smallest age")
-                return False
-            if value != self._clock_n:   # someone else wrote the key in between
-                return False
-            self._robot_clock.add(before, after, robot_t)
-            return True
+            return self._probe_finish(*self._probe_send(PROBE_KEY))
 
-    def _robot_to_local(self, robot_stamp: float, asked: float, fallback: Any, what: str) -> float:
+    def _probe_send(self, key: str) -> tuple[str, float, int, Any]:
+        """Send the insert of a clock sample, not waiting for it: it can share a round trip with
+        other calls (the laser sweep's, sensors.py); `_probe_finish` waits for it and reads its stamp."""
+        n = next(self._clock_counter)
+        return key, self.time(), n, self._future("ALMemory", "insertData", key, n)
+
+    def _probe_finish(self, key: str, before: float, n: int, insert: Any) -> bool:
+        self._wait(insert)
+        after = self.time()
+        try:
+            value, sec, usec = self._call("ALMemory", "getTimestamp", key)
+        except BackendUnavailable as exc:
+            if "did not answer" in str(exc):
+                raise
+            self._clock_probes = False
+            log.info("no ALMemory.getTimestamp (%s): robot stamps mapped by their smallest age", exc)
+            return False
+        robot_t = float(sec) + float(usec) * 1e-6
+        if robot_t <= 0:
+            self._clock_probes = False
+            log.info("ALMemory does not stamp inserted data: robot stamps mapped by their smallest age")
+            return False
+        if value != n:   # someone else wrote the key in between
+            return False
+        self._robot_clock.add(before, after, robot_t)
+        return True
+
+    def _robot_to_local(self, robot_stamp: float, asked: float, fallback: Any, what: str,
+                        requested: float | None = None) -> float:
         """A robot stamp on the server's clock, `asked` the local time the data was asked for.
         The clock is sampled again first unless a sample is newer than the request (another
         thread's): a robot clock that jumped since the last sample (a sim that fell behind) would
@@ -167,14 +177,20 @@ class RobotClockPart:
         (test_naoqi_nav's four short moves, localised - odometry at most): 0.4-1.8 cm with a sample
         per stamp (3 runs), 1.3-1.5 cm with samples up to 0.25 robot s old (2), 2.7 cm with the
         watcher's alone (1, a failure). A sample per stamp cost the control loop 2 round trips a
-        laser sweep (issue 15: over Wi-Fi 40-60 robot ms a cycle), so a sampler thread now takes
-        one every SAMPLE_PERIOD_S and a stamp waits for one only when the newest is older than
-        RESAMPLE_AFTER_S. Data cannot be newer than its request
+        laser sweep (issue 15: over Wi-Fi 40-60 robot ms a cycle); a sampler thread every 0.15 robot s
+        instead, with stamps waiting for a sample only past 0.5 s, was tried (2026-12-25): 3 of 20
+        runs of the four moves failed (2.1-2.7 cm along the heading) where per-stamp sampling
+        passed 8 of 8 (at most 1.5 cm): the fake's clock drifts under load. So a stamp still waits
+        for a sample newer than its data's request, and the laser read sends its sample's insert
+        with the values (`requested`: the time they were asked for), so it costs
+        one round trip more, not two. The sampler thread keeps the clock's rate. Data cannot be
+        newer than its request
         (clamped: the clock jumped between the stamp and the sample). Without a usable robot
         clock (or on another time base, > 30 s off): `fallback`, the smallest age seen (a
         ClockOffset)."""
         newest = self._robot_clock.newest()
-        if self._clock_probes and (newest is None or asked - newest > RESAMPLE_AFTER_S):
+        since = asked if requested is None else requested   # a sample sent with the data's request counts
+        if self._clock_probes and (newest is None or since - newest > RESAMPLE_AFTER_S):
             self._sample_for_stamp()
         t = self._robot_clock.local(robot_stamp)
         if t is not None and abs(t - asked) <= 30.0:

@@ -11,6 +11,7 @@ from server.backends.base import BackendUnavailable, LaserScan, Pose2D, compose,
 from server.backends.naoqi.depth import (CAMERA_CHAIN, FRAME_ROBOT, K_DEPTH_CAMERA, K_DEPTH_COLORSPACE, K_QVGA,
                                          SENSORS, ClockOffset, DepthScanConfig, image_to_scan, mean_pose6d,
                                          parse_alimage)
+from server.backends.naoqi.clock import LASER_PROBE_KEY
 from server.backends.naoqi.laser import LASER_KEYS, laser_values_to_scan
 
 log = logging.getLogger("server.backends.naoqi")
@@ -53,13 +54,12 @@ class SensorsPart:
         self.last_depth_image: Any = None  # the last DepthImage (check_robot, benchmarks)
         self._depth_raw: tuple[Any, list[float], float] | None = None   # (image, camera 6D, local time)
         self._depth_for_scans = False   # mapping: each depth scan re-expressed at the last laser sweep
-        self._depth_latest: tuple[Any, LaserScan] | None = None   # (raw frame, it at the newest odometry)
         self._laser_last: tuple[list | None, float | None, LaserScan | None] = (None, None, None)
 
     def _forget_depth(self) -> None:
         """The connection dropped: the subscription died with it."""
         self._depth_handle, self._depth_cache, self._depth_error = None, None, None
-        self._depth_raw = self._depth_latest = None
+        self._depth_raw = None
         self._depth_gen += 1
         self._laser_last = (None, None, None)
         self._clock.reset()
@@ -80,8 +80,10 @@ class SensorsPart:
             last_values, last_read, last_scan = self._laser_last
         if last_scan is not None and self.time() - last_scan.stamp < SWEEP_NOT_DUE * LASER_PERIOD_S:
             return last_scan
+        requested = self.time()
         values_f = self._future("ALMemory", "getListData", LASER_KEYS)
         stamp_f = self._future("ALMemory", "getTimestamp", LASER_KEYS[0]) if self._laser_timestamps else None
+        probe = self._probe_send(LASER_PROBE_KEY) if self._laser_timestamps and self._clock_probes else None
         values = self._wait(values_f)
         now = self.time()
         if not values or len(values) != len(LASER_KEYS) or any(v is None for v in values):
@@ -90,13 +92,16 @@ class SensorsPart:
             with self._lock:
                 self._laser_last = (last_values, now, last_scan)
             return last_scan
-        stamp = self._laser_stamp(now, last_read, stamp_f, values[0])
+        if probe is not None:   # the robot clock's sample for this stamp, its insert sent with the values
+            self._probe_finish(*probe)
+        stamp = self._laser_stamp(now, last_read, stamp_f, values[0], requested)
         scan = laser_values_to_scan(values, *self._laser_range, stamp=stamp)
         with self._lock:
             self._laser_last = (list(values), now, scan)
         return scan
 
-    def _laser_stamp(self, now: float, last_read: float | None, stamp_f: Any = None, first: Any = None) -> float:
+    def _laser_stamp(self, now: float, last_read: float | None, stamp_f: Any = None, first: Any = None,
+                     requested: float | None = None) -> float:
         """When the sweep was measured: ALMemory.getTimestamp of a laser key ([value, s, us] on
         the robot's clock, mapped by the sampled robot clock, clock.py), else the midpoint since
         the last read. `stamp_f`: that call made with the values' own; when the sweep changed
@@ -107,7 +112,8 @@ class SensorsPart:
                 if stamp_f is None or value != first:
                     value, sec, usec = self._call("ALMemory", "getTimestamp", LASER_KEYS[0])
                 if float(sec) > 0:
-                    return self._robot_to_local(float(sec) + float(usec) * 1e-6, now, self._laser_clock, "laser")
+                    return self._robot_to_local(float(sec) + float(usec) * 1e-6, now, self._laser_clock, "laser",
+                                                requested)
             except BackendUnavailable as exc:
                 if "did not answer" in str(exc) or not self._has("ALMemory"):
                     raise                          # a lost robot, not a missing method
@@ -155,31 +161,12 @@ class SensorsPart:
                 log.warning("could not set the depth camera's rate to %g fps: %s", fps, exc)
 
     def get_depth_scan(self) -> LaserScan | None:
-        """The newest frame as a scan, re-expressed by odometry in the robot frame of the newest
-        odometry reading and stamped with its time (once per frame: a caller that read odometry
-        just before gets a scan of that moment and needs no further read, and the localizer takes
-        its scans in time order; a frame at its own, older time came before laser sweeps it had
-        already weighed, and the motion back and forth spread the particles: the start-hall moves
-        drifted 2-3.6 cm). While mapping: at the last laser sweep (`set_depth_rate`)."""
+        """The newest frame as a scan (`_fetch_depth_scan`); while mapping, at the last laser sweep
+        (`set_depth_rate`)."""
         scan = self._depth_scan_at_own_time()
-        if scan is None:
-            return None
-        if self._depth_for_scans:
-            return self._depth_at_last_sweep()
-        raw, done = self._depth_raw, self._depth_latest
-        if raw is None:
+        if scan is None or not self._depth_for_scans:
             return scan
-        if done is not None and done[0] is raw:
-            return done[1]
-        with self._lock:
-            newest = self._odom_history[-1] if self._odom_history else None
-        img, camera, frame_t = raw
-        then = self._odometry_at(frame_t)
-        if newest is None or then is None or newest[0] < frame_t:
-            return scan
-        moved = image_to_scan(img, move_camera(camera, compose(inverse(newest[1]), then)), self._depth_cfg, newest[0])
-        self._depth_latest = (raw, moved)
-        return moved
+        return self._depth_at_last_sweep()
 
     def _depth_at_last_sweep(self) -> LaserScan | None:
         """The newest frame in the robot frame of the last laser sweep, stamped with its time;
@@ -247,13 +234,17 @@ class SensorsPart:
             self._depth_fetch_lock.release()
 
     def _fetch_depth_scan(self) -> LaserScan | None:
-        """One frame as a scan in the robot frame of the frame's own time, stamped with that time
-        (on the server's clock): the navigator pairs it with the odometry of that moment, as it
-        does a laser sweep. It was re-expressed at the present pose and stamped now; that stamp was
-        newer than the control cycle's odometry half the time, and each such frame cost the loop
-        one more odometry round trip (issue 15)."""
+        """One frame as a scan, re-expressed in the robot frame of the fetch's end by the odometry
+        between the frame's time and then, and stamped then. (Re-expressing it later, at the
+        control cycle's reading, saved the navigator a read per frame, but the four start-hall
+        moves then drifted along the heading: 7 of 44 runs over 2 cm against 0 of 20; 2026-12-25.)"""
         handle = self._depth_subscribe()
         before = self._call("ALMotion", "getPosition", CAMERA_CHAIN, FRAME_ROBOT, True)
+        # an odometry reading right at the request: the frame's time lies between the readings
+        # around it (without this one the newest reading was up to a control period older than
+        # the frame, and the motion since it was taken out of the frame twice: 0.05-0.1 rad when
+        # turning, which marked the corridor's walls as obstacles inside it)
+        self._read_odometry_raw()
         asked = self.time()   # a frame cannot be newer than the request for it: the clock offset
         image = self._call("ALVideoDevice", "getImageRemote", handle)   # is min(asked - stamp)
         after = self._call("ALMotion", "getPosition", CAMERA_CHAIN, FRAME_ROBOT, True)
@@ -267,7 +258,12 @@ class SensorsPart:
         self._call_quiet("ALVideoDevice", "releaseImage", handle)
         stamp = self._robot_to_local(img.stamp, asked, self._clock, "depth")
         camera = mean_pose6d(list(before), list(after))
-        self._depth_raw = (img, camera, stamp)
+        self._depth_raw = (img, camera, stamp)   # for the mapping sweeps (`_depth_at_last_sweep`)
+        then = self._odometry_at(stamp)
+        now_odom = self._read_odometry_raw()
+        now = self.time()
+        if then is not None:   # the frame re-expressed in the robot frame of now (the robot moved since)
+            camera, stamp = move_camera(camera, compose(inverse(now_odom), then)), now
         return image_to_scan(img, camera, self._depth_cfg, stamp)
 
     def _call_quiet(self, service: str, method: str, *args: Any) -> None:
