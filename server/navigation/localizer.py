@@ -91,7 +91,12 @@ class Localizer:
             min_d = c.update_min_d if min_d is None else min_d
             moved = math.hypot(delta.x, delta.y) >= min_d or abs(delta.theta) >= c.update_min_a
             unsure = now - self._last_update_t >= c.update_period_s and self.spread() > c.converged_std_xy
-            if not (moved or unsure) or scan is None:
+            if not (moved or unsure) or scan is None or not self._has_returns(scan):
+                # a scan without a return in range cannot correct anything, and a motion update
+                # for it would only add the motion model's noise (the depth camera in the start
+                # hall sees nothing within 3.5 m: each of its frames, every 1 cm of motion, spread
+                # the particles along the heading, which no laser there constrains); the motion is
+                # applied with the next scan that can weigh it
                 return False
             self._motion(delta)
             self._last_odom = odom
@@ -111,6 +116,11 @@ class Localizer:
             self._correction = compose(est, inverse(odom))
             self._last_update_t = now
             return True
+
+    @staticmethod
+    def _has_returns(scan: LaserScan) -> bool:
+        r = np.asarray(scan.ranges, dtype=np.float64)
+        return bool(np.any(np.isfinite(r) & (r >= scan.range_min) & (r < scan.range_max)))
 
     # --- filter steps ---------------------------------------------------------------------
     def _motion(self, d: Pose2D) -> None:
