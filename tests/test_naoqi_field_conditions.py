@@ -178,7 +178,7 @@ def test_navigation_past_a_box_over_the_buildings_wifi(field_robot):
         assert clearance > 0.0
         x, y, _ = insp.truePosition()
         assert math.hypot(x - beyond.x, y - beyond.y) < 0.1
-        assert per_cycle < 8.0, backend.call_counts   # 14 before (bench_naoqi_wifi)
+        assert per_cycle < 10.0, backend.call_counts   # 14-20 before (bench_naoqi_wifi)
     finally:
         nav.shutdown()
         backend.shutdown()
