@@ -1,8 +1,8 @@
 """The fake NAOqi robot in the field (robot_sim/fake_naoqi/field.yaml): the Xtion's noise,
 quantisation and holes and 0.07 s camera latency, over a building's Wi-Fi ("building": ~2 depth
 frames/s) or a cable ("ethernet"). The depth virtual laser must still see the walls over Wi-Fi;
-the localizer and the navigation past a box must still work on the cable (over the Wi-Fi the
-navigator's 9-20 round trips per cycle starve its loop: docs/naoqi.md, not a test); and a Wi-Fi
+the localizer and the navigation past a box must work on the cable and over the Wi-Fi (once the
+navigator's 9-20 round trips per cycle starved its loop there: now ~4); and a Wi-Fi
 drop mid-moveTo must not let the robot drive on: polinav's dead-man on the robot
 (deadman_robot.py) stops it, and on reconnect the backend stops the base before anything else."""
 from __future__ import annotations
@@ -151,6 +151,40 @@ def test_navigation_past_a_box_with_the_xtions_noise_on_a_cable(cabled_robot):
         insp.removeBox(box_id)
 
 
+def test_navigation_past_a_box_over_the_buildings_wifi(field_robot):
+    """The same drive over the building's Wi-Fi: the navigator's control loop costs few qi round
+    trips per cycle (one odometry read, the laser sweep with its stamp in one round trip, a `move`
+    only when it changes), so its rate holds while the depth frames fill the link (issue 15:
+    14 round trips a cycle before, 1.4 cycles per robot s, and under load it did not arrive)."""
+    insp = field_robot.inspector()
+    here = insp.truePosition()   # the module's robot: where the drive on the cable left it (or the start)
+    backend, nav = depth_navigator(field_robot.url, tuple(here), SCALE)
+    box = (6.5, 6.0, 0.4, 0.4)
+    beyond = Pose2D(8.0, 6.0, 0.0) if here[0] < box[0] else Pose2D(5.0, 6.0, math.pi)   # past the box
+    box_id = insp.addBox(*box)
+    nav.start()
+    try:
+        backend.call_counts.clear()
+        cycles0 = nav.cycles
+        goal = nav.go_to_pose(beyond, Goal(kind="navigate", target={}))
+        clearance, deadline = math.inf, time.monotonic() + 120
+        while not goal.wait(0.1) and time.monotonic() < deadline:
+            x, y, th = insp.truePosition()
+            clearance = min(clearance, box_clearance(Pose2D(x, y, th), box))
+        calls = sum(n for (thread, _), n in backend.call_counts.items() if thread == "navigator")
+        per_cycle = calls / max(nav.cycles - cycles0, 1)
+        print(f"wifi drive: {goal.status}, clearance {clearance:.3f} m, {per_cycle:.1f} round trips per cycle")
+        assert goal.status == "succeeded", goal.reason
+        assert clearance > 0.0
+        x, y, _ = insp.truePosition()
+        assert math.hypot(x - beyond.x, y - beyond.y) < 0.1
+        assert per_cycle < 10.0, backend.call_counts   # 14-20 before (bench_naoqi_wifi)
+    finally:
+        nav.shutdown()
+        backend.shutdown()
+        insp.removeBox(box_id)
+
+
 def _drop_during_move_to(proc: FakeRobotProcess, backend: NaoqiBackend, drop_s: float) -> tuple[float, float]:
     """A 1.5 m moveTo, the Wi-Fi silent for drop_s wall s once it drives; the robot's travel in
     the drop and after the link is back, the backend polling as the motion manager does."""
@@ -210,14 +244,9 @@ def test_a_wifi_drop_mid_move_to_stops_the_robot(field_robot):
 
 
 def test_the_dead_mans_rule():
-    """deadman_robot.py's rule on hand-made feeds: one stop per silence, re-armed by a new feed,
+    """deadman_robot.py's rule on hand-made feeds (its own `--self-test` cases, run on the robot's
+    Python too: tests/test_naoqi_deadman_py27.py): one stop per silence, re-armed by a new feed,
     never armed by a released (-1) or missing feed."""
-    from server.backends.naoqi.deadman_robot import Deadman
+    from server.backends.naoqi.deadman_robot import SELF_TEST, self_test
 
-    rule = Deadman()
-    assert not rule.seen(None, 0.0) and not rule.seen(None, 5.0)          # never fed: nothing to guard
-    assert not rule.seen([1, 1.0], 10.0) and not rule.seen([1, 1.0], 10.9)
-    assert rule.seen([1, 1.0], 11.1) and not rule.seen([1, 1.0], 11.5)   # stops once per silence
-    assert not rule.seen([2, 1.0], 12.0) and rule.seen([2, 1.0], 13.2)   # fed again: armed again
-    assert not rule.seen([-1, 1.0], 14.0) and not rule.seen([-1, 1.0], 20.0)   # released
-    assert not rule.seen(["x"], 21.0) and rule.trips == 2
+    assert self_test() == [] and sum(stop for _, _, stop in SELF_TEST) == 3

@@ -91,7 +91,12 @@ class Localizer:
             min_d = c.update_min_d if min_d is None else min_d
             moved = math.hypot(delta.x, delta.y) >= min_d or abs(delta.theta) >= c.update_min_a
             unsure = now - self._last_update_t >= c.update_period_s and self.spread() > c.converged_std_xy
-            if not (moved or unsure) or scan is None:
+            if not (moved or unsure) or scan is None or not self._has_returns(scan):
+                # a scan without a return in range cannot correct anything, and a motion update
+                # for it would only add the motion model's noise (the depth camera in the start
+                # hall sees nothing within 3.5 m: each of its frames, every 1 cm of motion, spread
+                # the particles along the heading, which no laser there constrains); the motion is
+                # applied with the next scan that can weigh it
                 return False
             self._motion(delta)
             self._last_odom = odom
@@ -112,6 +117,11 @@ class Localizer:
             self._last_update_t = now
             return True
 
+    @staticmethod
+    def _has_returns(scan: LaserScan) -> bool:
+        r = np.asarray(scan.ranges, dtype=np.float64)
+        return bool(np.any(np.isfinite(r) & (r >= scan.range_min) & (r < scan.range_max)))
+
     # --- filter steps ---------------------------------------------------------------------
     def _motion(self, d: Pose2D) -> None:
         """Omni-base odometry model (AMCL's 'omni'): noise grows with translation and rotation."""
@@ -131,9 +141,10 @@ class Localizer:
 
     def _measure(self, scan: LaserScan) -> None:
         """Likelihood field on the beam ends, plus free space along every beam: a beam that
-        returned at r (or nothing within range) says no wall lies on it before r. All points
-        (K free-space samples + the end of each beam) go through one index computation and one
-        gather from the stacked tables, so the cost is a few numpy passes over N x B x (K+1)."""
+        returned at r (or nothing within range) says no wall lies on it before r. The K
+        free-space samples of all beams are one gather from the free-space table, the beam ends
+        one bilinear read of the signed wall distance, so the cost is a few numpy passes over
+        N x B x (K+1)."""
         c = self.config
         ranges = np.asarray(scan.ranges, dtype=np.float64)
         hit = np.isfinite(ranges) & (ranges >= scan.range_min) & (ranges < scan.range_max)
@@ -146,13 +157,13 @@ class Localizer:
         dist = np.empty((beams.size, k + 1), dtype=np.float32)
         dist[:, :k] = scan.range_min + end[:, None] * (np.arange(1, k + 1) / max(k, 1))[None, :]
         dist[:, k] = np.where(hit[beams], r, 0.0)
-        table, offsets = self.field.table, self.field.offsets(k, hit[beams])
         p = self.particles.astype(np.float32)
         ang = p[:, 2:3] + (scan.angle_min + scan.angle_increment * beams).astype(np.float32)[None, :]
         xs = p[:, 0, None, None] + dist[None] * np.cos(ang)[:, :, None]
         ys = p[:, 1, None, None] + dist[None] * np.sin(ang)[:, :, None]
-        ix = self.field.index(xs, ys) + offsets[None]
-        score = table[ix].sum(axis=(1, 2), dtype=np.float64)
+        score = self.field.free[self.field.index(xs[:, :, :k], ys[:, :, :k])].sum(axis=(1, 2), dtype=np.float64)
+        ends = self.field.hit_loglik(xs[:, :, k], ys[:, :, k])          # beams without a return: nothing
+        score += (ends * hit[beams][None, :]).sum(axis=1, dtype=np.float64)
         # annealing: while the cloud is still spread out, a flatter likelihood keeps the
         # hypotheses near the truth alive instead of locking onto the first good-looking one
         score *= c.beam_temperature * min(1.0, (c.converged_std_xy / max(self.spread(), 1e-6)) ** 2)

@@ -11,11 +11,15 @@ from server.backends.base import BackendUnavailable, LaserScan, Pose2D, compose,
 from server.backends.naoqi.depth import (CAMERA_CHAIN, FRAME_ROBOT, K_DEPTH_CAMERA, K_DEPTH_COLORSPACE, K_QVGA,
                                          SENSORS, ClockOffset, DepthScanConfig, image_to_scan, mean_pose6d,
                                          parse_alimage)
+from server.backends.naoqi.clock import LASER_PROBE_KEY
 from server.backends.naoqi.laser import LASER_KEYS, laser_values_to_scan
 
 log = logging.getLogger("server.backends.naoqi")
 SUBSCRIBER_NAME = "polinav_depth"
 DEPTH_STALE_PERIODS = 3.0   # a frame up to this many periods old is answered while the next is fetched
+LASER_PERIOD_S = 0.16       # "Framerate 6.25Hz per laser" (NAOqi 2.5, family/pepper_technical/laser_pep.html)
+SWEEP_NOT_DUE = 0.8         # a read sooner than this share of the period after a sweep's stamp: the same sweep
+MAPPING_FRAME_AGE_S = 0.5   # robot s: while mapping, a depth frame further than this from the sweep is not merged
 
 
 def move_camera(camera6d: list[float], delta: Pose2D) -> list[float]:
@@ -36,11 +40,11 @@ class SensorsPart:
         if not 0 < float(depth_fps) <= 30:
             raise ValueError(f"depth_fps must be within (0, 30], got {depth_fps!r}")
         self._depth_sensor = SENSORS[depth_sensor]
-        self._depth_fps = float(depth_fps)
+        self._depth_fps = self._depth_fps_configured = float(depth_fps)
         self._depth_cfg = depth
         self._depth_handle: str | None = None
         self._depth_cache: LaserScan | None = None
-        self._depth_fetched = -1e9    # local time of the last fetch
+        self._depth_fetched = -1e9    # local time the last frame arrived
         self._depth_fetch_lock = threading.Lock()   # one fetch at a time (held by the fetching thread)
         self._depth_gen = 0                          # bumped when the link drops: a late fetch is dropped
         self._depth_error: BackendUnavailable | None = None   # a background fetch's failure, for the next caller
@@ -48,11 +52,14 @@ class SensorsPart:
         self._laser_clock = ClockOffset()
         self._laser_timestamps = True
         self.last_depth_image: Any = None  # the last DepthImage (check_robot, benchmarks)
+        self._depth_raw: tuple[Any, list[float], float] | None = None   # (image, camera 6D, local time)
+        self._depth_for_scans = False   # mapping: each depth scan re-expressed at the last laser sweep
         self._laser_last: tuple[list | None, float | None, LaserScan | None] = (None, None, None)
 
     def _forget_depth(self) -> None:
         """The connection dropped: the subscription died with it."""
         self._depth_handle, self._depth_cache, self._depth_error = None, None, None
+        self._depth_raw = None
         self._depth_gen += 1
         self._laser_last = (None, None, None)
         self._clock.reset()
@@ -60,36 +67,53 @@ class SensorsPart:
         self._robot_clock.reset()   # a robot that came back may be a restarted one
 
     def get_scan(self) -> LaserScan | None:
-        """The lasers' latest scan. ALMemory holds the last sweep the lasers delivered (~10 Hz):
+        """The lasers' latest scan. ALMemory holds the last sweep the lasers delivered (6.25 Hz):
         values equal to the last read are the same scan (same stamp, so the localizer does not
-        weigh it twice with newer odometry); a new sweep is stamped by `_laser_stamp`."""
+        weigh it twice with newer odometry); a new sweep is stamped by `_laser_stamp`. Before the
+        next sweep is due the last scan is answered without asking, and the sweep's time stamp is
+        asked for in the same round trip as its values (issue 15: each round trip over Wi-Fi is
+        20-30 ms, and the navigator reads the scan every cycle)."""
         if not self._has("ALMemory"):
             self._call("ALMotion", "moveIsActive")  # raises the right BackendUnavailable when disconnected
             return None
-        values = self._call("ALMemory", "getListData", LASER_KEYS)
+        with self._lock:
+            last_values, last_read, last_scan = self._laser_last
+        if last_scan is not None and self.time() - last_scan.stamp < SWEEP_NOT_DUE * LASER_PERIOD_S:
+            return last_scan
+        requested = self.time()
+        values_f = self._future("ALMemory", "getListData", LASER_KEYS)
+        stamp_f = self._future("ALMemory", "getTimestamp", LASER_KEYS[0]) if self._laser_timestamps else None
+        probe = self._probe_send(LASER_PROBE_KEY) if self._laser_timestamps and self._clock_probes else None
+        values = self._wait(values_f)
         now = self.time()
         if not values or len(values) != len(LASER_KEYS) or any(v is None for v in values):
             return None  # this robot does not publish the laser keys (e.g. a NAO)
-        with self._lock:
-            last_values, last_read, last_scan = self._laser_last
-            if last_scan is not None and list(values) == last_values:
+        if last_scan is not None and list(values) == last_values:
+            with self._lock:
                 self._laser_last = (last_values, now, last_scan)
-                return last_scan
-        stamp = self._laser_stamp(now, last_read)
+            return last_scan
+        if probe is not None:   # the robot clock's sample for this stamp, its insert sent with the values
+            self._probe_finish(*probe)
+        stamp = self._laser_stamp(now, last_read, stamp_f, values[0], requested)
         scan = laser_values_to_scan(values, *self._laser_range, stamp=stamp)
         with self._lock:
             self._laser_last = (list(values), now, scan)
         return scan
 
-    def _laser_stamp(self, now: float, last_read: float | None) -> float:
+    def _laser_stamp(self, now: float, last_read: float | None, stamp_f: Any = None, first: Any = None,
+                     requested: float | None = None) -> float:
         """When the sweep was measured: ALMemory.getTimestamp of a laser key ([value, s, us] on
         the robot's clock, mapped by the sampled robot clock, clock.py), else the midpoint since
-        the last read."""
+        the last read. `stamp_f`: that call made with the values' own; when the sweep changed
+        between the two (its value is another), it is asked again."""
         if self._laser_timestamps:
             try:
-                _, sec, usec = self._call("ALMemory", "getTimestamp", LASER_KEYS[0])
+                value, sec, usec = self._wait(stamp_f) if stamp_f is not None else (first, 0, 0)
+                if stamp_f is None or value != first:
+                    value, sec, usec = self._call("ALMemory", "getTimestamp", LASER_KEYS[0])
                 if float(sec) > 0:
-                    return self._robot_to_local(float(sec) + float(usec) * 1e-6, now, self._laser_clock, "laser")
+                    return self._robot_to_local(float(sec) + float(usec) * 1e-6, now, self._laser_clock, "laser",
+                                                requested)
             except BackendUnavailable as exc:
                 if "did not answer" in str(exc) or not self._has("ALMemory"):
                     raise                          # a lost robot, not a missing method
@@ -117,7 +141,49 @@ class SensorsPart:
         if handle is not None:
             self._call("ALVideoDevice", "unsubscribe", handle, timeout=1.0)
 
+    def set_depth_rate(self, hz: float | None) -> None:
+        """Map building (server/mapping/session.py) asks for a depth frame per laser sweep: the
+        camera's rate goes to `hz` (ALVideoDevice.setFrameRate, at most 30) and each depth scan is
+        the newest frame re-expressed by odometry in the robot frame of the last laser sweep and
+        stamped with the sweep's time, so the map builder merges it with that sweep (it merges a
+        depth scan only at its scan's stamp, as the sim renders one). None: the configured rate,
+        and scans at their own time again (the navigator pairs them with odometry itself)."""
+        if hz is not None and (isinstance(hz, bool) or not isinstance(hz, (int, float)) or not math.isfinite(hz) or hz <= 0):
+            raise ValueError(f"hz must be a positive number of frames per robot second or None, got {hz!r}")
+        fps = self._depth_fps_configured if hz is None else min(float(hz), 30.0)
+        with self._lock:
+            self._depth_fps, self._depth_for_scans = fps, hz is not None
+            handle = self._depth_handle
+        if handle is not None:
+            try:
+                self._call("ALVideoDevice", "setFrameRate", handle, max(1, int(round(fps))))
+            except BackendUnavailable as exc:   # the frames keep the old rate; the scans still pair
+                log.warning("could not set the depth camera's rate to %g fps: %s", fps, exc)
+
     def get_depth_scan(self) -> LaserScan | None:
+        """The newest frame as a scan (`_fetch_depth_scan`); while mapping, at the last laser sweep
+        (`set_depth_rate`)."""
+        scan = self._depth_scan_at_own_time()
+        if scan is None or not self._depth_for_scans:
+            return scan
+        return self._depth_at_last_sweep()
+
+    def _depth_at_last_sweep(self) -> LaserScan | None:
+        """The newest frame in the robot frame of the last laser sweep, stamped with its time;
+        None when the frame is more than MAPPING_FRAME_AGE_S from the sweep (no depth for it)."""
+        raw, sweep = self._depth_raw, self._laser_last[2]
+        if raw is None or sweep is None:
+            return None
+        img, camera, frame_t = raw
+        if abs(sweep.stamp - frame_t) > MAPPING_FRAME_AGE_S:
+            return None
+        then, at_sweep = self._odometry_at(frame_t), self._odometry_at(sweep.stamp)
+        if then is None or at_sweep is None:
+            return None
+        return image_to_scan(img, move_camera(camera, compose(inverse(at_sweep), then)), self._depth_cfg,
+                             sweep.stamp)
+
+    def _depth_scan_at_own_time(self) -> LaserScan | None:
         """The depth camera's latest frame as a scan; callers within 1/depth_fps of its time stamp get
         the same scan (the camera delivers depth_fps frames a second). When that frame is older, the
         next one is fetched in a thread of its own and the caller gets the last one (up to
@@ -134,7 +200,7 @@ class SensorsPart:
         now, cached = self.time(), self._depth_cache
         if cached is not None and self._depth_fresh(cached, now):
             return cached
-        if cached is not None and now - cached.stamp < DEPTH_STALE_PERIODS / self._depth_fps:
+        if cached is not None and now - self._depth_fetched < DEPTH_STALE_PERIODS / self._depth_fps:
             if self._depth_fetch_lock.acquire(blocking=False):   # else a fetch is already on its way
                 threading.Thread(target=self._fetch_depth_in_background, name="naoqi-depth", daemon=True).start()
             return cached
@@ -151,7 +217,7 @@ class SensorsPart:
     def _fetch_and_keep(self, now: float, gen: int) -> LaserScan | None:
         scan = self._fetch_depth_scan()
         if gen == self._depth_gen:           # not a frame of a connection that dropped meanwhile
-            self._depth_cache, self._depth_fetched = scan, now
+            self._depth_cache, self._depth_fetched = scan, self.time()   # when it arrived
         return scan
 
     def _fetch_depth_in_background(self) -> None:
@@ -168,6 +234,10 @@ class SensorsPart:
             self._depth_fetch_lock.release()
 
     def _fetch_depth_scan(self) -> LaserScan | None:
+        """One frame as a scan, re-expressed in the robot frame of the fetch's end by the odometry
+        between the frame's time and then, and stamped then. (Re-expressing it later, at the
+        control cycle's reading, saved the navigator a read per frame, but the four start-hall
+        moves then drifted along the heading: 7 of 44 runs over 2 cm against 0 of 20; 2026-12-25.)"""
         handle = self._depth_subscribe()
         before = self._call("ALMotion", "getPosition", CAMERA_CHAIN, FRAME_ROBOT, True)
         # an odometry reading right at the request: the frame's time lies between the readings
@@ -187,10 +257,11 @@ class SensorsPart:
         self.last_depth_image = img
         self._call_quiet("ALVideoDevice", "releaseImage", handle)
         stamp = self._robot_to_local(img.stamp, asked, self._clock, "depth")
+        camera = mean_pose6d(list(before), list(after))
+        self._depth_raw = (img, camera, stamp)   # for the mapping sweeps (`_depth_at_last_sweep`)
         then = self._odometry_at(stamp)
         now_odom = self._read_odometry_raw()
         now = self.time()
-        camera = mean_pose6d(list(before), list(after))
         if then is not None:   # the frame re-expressed in the robot frame of now (the robot moved since)
             camera, stamp = move_camera(camera, compose(inverse(now_odom), then)), now
         return image_to_scan(img, camera, self._depth_cfg, stamp)
