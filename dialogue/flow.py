@@ -155,8 +155,10 @@ class DialogueFlow:
         # an answer to the open question may come as any act that carries the slot
         if expects == "room" and act not in ("AbortRobot", "Reject", "ListPlaces"):
             room = self._room_in(nlu) or (nlu.get("mentions") or {}).get("room")
-            if room and act == "OutOfScope" and not has_request_force(
-                    normalise(str(nlu.get("text", ""))), self.policy):
+            # `mentions`: the NLU's unasked() already found no request force in these words; a
+            # model-made OutOfScope that names a room is checked here
+            if room and act == "OutOfScope" and ("mentions" in nlu or not has_request_force(
+                    normalise(str(nlu.get("text", ""))), self.policy)):
                 # a remark that names a room ("is the clinic a real hospital") is no answer: ask
                 return self._record(self._confirm(PolicyDecision("confirm", "TakeToPlace",
                                                                  {"room": room}, "mentioned")))

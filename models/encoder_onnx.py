@@ -34,8 +34,11 @@ if TYPE_CHECKING:  # numpy is imported where it is used: `make encoder` (every m
 ROOT = Path(__file__).resolve().parents[1]
 MANIFEST = Path(__file__).with_suffix(".json")
 FILE_NAME = "minilm-l6-v2.fp32.fused.onnx"  # before: .fp32.onnx (unfused, SDPA)
+FILES = {"fp32": FILE_NAME, "int8": "minilm-l6-v2.int8.fused.onnx"}  # int8: quantised from the fp32 file
+KINDS = tuple(FILES)
 MAX_TOKENS = 256  # sentence-transformers' max_seq_length for this model
 OPSET = 17
+INT8_MIN_COSINE = 0.9  # build-time sanity check of the int8 file against fp32 (measured: min 0.96)
 TOLERANCE = 1e-5  # max |ONNX - torch| per component accepted at build time (measured: ~3e-7)
 FIX = "run `make encoder` (= python -m models.encoder_onnx ensure), or set POLINAV_ENCODER=torch for the reference path"
 PROBES = ["take me to the shop", "Could you please show me the education department?", "hurry up!",
@@ -47,8 +50,8 @@ def generated_dir() -> Path:
     return Path(os.environ.get("POLINAV_GENERATED") or ROOT / "models" / "generated")
 
 
-def onnx_path() -> Path:
-    return generated_dir() / FILE_NAME
+def onnx_path(kind: str = "fp32") -> Path:
+    return generated_dir() / FILES[kind]
 
 
 def model_dir() -> Path:
@@ -72,8 +75,8 @@ def read_manifest() -> dict:
     return json.loads(MANIFEST.read_text()) if MANIFEST.is_file() else {}
 
 
-def _stamp_path() -> Path:
-    return generated_dir() / (FILE_NAME + ".verified.json")
+def _stamp_path(kind: str = "fp32") -> Path:
+    return generated_dir() / (FILES[kind] + ".verified.json")
 
 
 def _stat(path: Path) -> list[int]:
@@ -81,16 +84,16 @@ def _stat(path: Path) -> list[int]:
     return [s.st_size, s.st_mtime_ns]
 
 
-def problem() -> str | None:
-    """None when the export is present and matches the manifest (and the weights it came from are
-    the installed ones); otherwise a sentence saying what is wrong. Hashes only when the files
-    changed since the last successful check (a stamp of size + mtime beside the export)."""
+def problem(kind: str = "fp32") -> str | None:
+    """None when the export of `kind` ("fp32" / "int8") is present and matches the manifest (and
+    the weights it came from are the installed ones); otherwise a sentence saying what is wrong.
+    Hashes only when the files changed since the last successful check (a stamp of size + mtime)."""
     man = read_manifest()
-    want = man.get("files", {}).get("fp32", {}).get("sha256")
+    want = man.get("files", {}).get(kind, {}).get("sha256")
     want_w = man.get("source", {}).get("weights_sha256")
     if not want or not want_w:
-        return f"the encoder manifest {MANIFEST} is missing or incomplete"
-    path = onnx_path()
+        return f"the encoder manifest {MANIFEST} is missing or incomplete (no {kind} file)"
+    path = onnx_path(kind)
     if not path.is_file():
         return f"the ONNX encoder {path} is missing"
     try:
@@ -99,7 +102,7 @@ def problem() -> str | None:
         return str(e)
     stamp = {}
     try:
-        stamp = json.loads(_stamp_path().read_text())
+        stamp = json.loads(_stamp_path(kind).read_text())
     except (OSError, ValueError):
         pass
     now = {"onnx": _stat(path) + [want], "weights": _stat(weights) + [want_w]}
@@ -113,7 +116,7 @@ def problem() -> str | None:
         return (f"the installed MiniLM weights (sha256 {got_w[:12]}...) are not the ones the ONNX encoder was "
                 f"exported from ({want_w[:12]}...)")
     try:
-        _stamp_path().write_text(json.dumps(now))
+        _stamp_path(kind).write_text(json.dumps(now))
     except OSError:
         pass  # read-only checkout: verify by hashing every time
     return None
@@ -121,16 +124,19 @@ def problem() -> str | None:
 
 @dataclass
 class OnnxEncoder:
-    """An ONNX Runtime session + the tokenizer; `embed(texts)` -> (n, 384) float32 unit rows."""
+    """An ONNX Runtime session + the tokenizer; `embed(texts)` -> (n, 384) float32 unit rows.
+    `kind` "int8": every row runs alone (a batch of one), because dynamic quantisation scales the
+    activations per tensor, so a row's vector would depend on its batch-mates by up to 0.02."""
     session: object
     tokenizer: object
     path: Path
     threads: int
+    kind: str = "fp32"
 
     @classmethod
-    def load(cls, threads: int = 1) -> "OnnxEncoder":
+    def load(cls, threads: int = 1, kind: str = "fp32") -> "OnnxEncoder":
         """Verifies the export against the manifest first (EncoderUnavailable with the fix if not);
-        the hash check and the session's 90 MB read run in parallel."""
+        the hash check and the session's read run in parallel."""
         from models.encoder import EncoderUnavailable
         try:
             import onnxruntime as ort
@@ -138,11 +144,11 @@ class OnnxEncoder:
         except ImportError as e:
             raise EncoderUnavailable(f"the fast encoder needs onnxruntime and tokenizers ({e}); install the "
                                      "project's dependencies (make venv)") from e
-        path = onnx_path()
+        path = onnx_path(kind)
         if not path.is_file():
             raise EncoderUnavailable(f"the ONNX encoder {path} is missing: {FIX}")
         found: list[str | None] = []
-        check = threading.Thread(target=lambda: found.append(problem()), daemon=True)
+        check = threading.Thread(target=lambda: found.append(problem(kind)), daemon=True)
         check.start()
         so = ort.SessionOptions()
         so.intra_op_num_threads = threads
@@ -160,7 +166,7 @@ class OnnxEncoder:
             raise EncoderUnavailable(f"{found[0]}: {FIX}")
         tok.no_padding()
         tok.enable_truncation(MAX_TOKENS)
-        return cls(session, tok, path, threads)
+        return cls(session, tok, path, threads, kind)
 
     def ids(self, texts: list[str]) -> list[list[int]]:
         return [e.ids for e in self.tokenizer.encode_batch(texts)] if len(texts) > 1 else [self.tokenizer.encode(texts[0]).ids]
@@ -184,6 +190,10 @@ class OnnxEncoder:
         """embed() of texts already tokenised (models.encoder's cache keys are the word pieces)."""
         import numpy as np
         out = np.zeros((len(rows), 384), dtype=np.float32)
+        if self.kind == "int8":
+            for i, r in enumerate(rows):
+                out[i] = self.run_ids([r])[0]
+            return out
         order = sorted(range(len(rows)), key=lambda i: len(rows[i]))
         for s in range(0, len(order), batch):
             part = order[s:s + batch]
@@ -261,7 +271,7 @@ def build(out: Path | None = None) -> dict:
                               "bytes": out.stat().st_size}},
            "check": {"probe_texts": len(PROBES), "max_abs_diff_vs_torch": float(f"{diff:.3g}"), "tolerance": TOLERANCE}}
     old = read_manifest()
-    if old.get("files") != man["files"] and old:
+    if old.get("files", {}).get("fp32") != man["files"]["fp32"] and old:
         print(f"note: the export's sha256 changed from {old.get('files', {}).get('fp32', {}).get('sha256', '?')[:12]} "
               f"(another torch or weights?); manifest updated", file=sys.stderr)
     MANIFEST.write_text(json.dumps(man, indent=2) + "\n")
@@ -297,6 +307,63 @@ def _probe_session(path: Path) -> np.ndarray:
     return np.stack([enc.run_ids([tok.encode(t).ids])[0] for t in PROBES])
 
 
+def build_int8() -> dict:
+    """Dynamic int8 quantisation of the fp32 export (ONNX Runtime's quantize_dynamic: int8 weights
+    per output channel, uint8 activations scaled per tensor at run time). Per channel: cosine to
+    fp32 mean 0.987 / min 0.965 on 200 turns, against 0.94 / 0.84 per tensor (docs/speed.md).
+    Deterministic (the same fp32 file and ONNX Runtime give the same bytes); checked on PROBES
+    (cosine to the fp32 export >= INT8_MIN_COSINE) and recorded in the manifest."""
+    import logging
+    import numpy as np
+    import onnx
+    import onnxruntime
+    from onnxruntime.quantization import QuantType, quantize_dynamic
+    src, out = onnx_path("fp32"), onnx_path("int8")
+    tmp = out.with_suffix(".tmp")
+    level = logging.getLogger().level
+    logging.getLogger().setLevel(logging.ERROR)  # its "consider pre-processing" advice
+    try:
+        quantize_dynamic(str(src), str(tmp), weight_type=QuantType.QInt8, per_channel=True,
+                         extra_options={"DefaultTensorType": onnx.TensorProto.FLOAT})  # the fused ops have no shape info
+    finally:
+        logging.getLogger().setLevel(level)
+    os.replace(tmp, out)
+    ref, got = _probe_session(src), _probe_session(out)
+    cos = float((ref * got).sum(1).min())
+    if not cos >= INT8_MIN_COSINE:
+        out.unlink()
+        raise RuntimeError(f"the int8 encoder's cosine to fp32 is {cos:.3f} (< {INT8_MIN_COSINE}); not kept")
+    man = read_manifest()
+    man.setdefault("files", {})["int8"] = {
+        "path": f"models/generated/{FILES['int8']}", "sha256": sha256(out), "bytes": out.stat().st_size,
+        "from": "fp32", "quantisation": {"onnxruntime": onnxruntime.__version__, "method": "quantize_dynamic",
+                                         "weights": "QInt8 per channel", "activations": "uint8 per tensor (dynamic)"},
+        "check": {"probe_texts": len(PROBES), "min_cosine_vs_fp32": round(cos, 4), "limit": INT8_MIN_COSINE}}
+    MANIFEST.write_text(json.dumps(man, indent=2) + "\n")
+    _stamp_path("int8").unlink(missing_ok=True)
+    return man
+
+
+def ensure(kinds: tuple[str, ...] = KINDS) -> int:
+    """Rebuild what is missing, corrupt or stale (the int8 file whenever the fp32 one is rebuilt)."""
+    rebuilt = False
+    for kind in kinds:
+        why = problem(kind)
+        if why is None and not (rebuilt and kind == "int8"):
+            print(f"ONNX encoder OK: {onnx_path(kind)}")
+            continue
+        print(f"{why or 'the fp32 export was rebuilt'}: rebuilding {kind} from the installed weights (about 20 s)...",
+              flush=True)
+        build() if kind == "fp32" else build_int8()
+        rebuilt = True
+        why = problem(kind)
+        if why:
+            print(f"rebuilt, but still: {why}", file=sys.stderr)
+            return 1
+        print(f"built {onnx_path(kind)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="python -m models.encoder_onnx", description="build / check the ONNX MiniLM")
     ap.add_argument("command", choices=["ensure", "build", "check"],
@@ -304,23 +371,17 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     if args.command == "build":
         man = build()
-        print(f"built {onnx_path()} (max |diff| vs torch {man['check']['max_abs_diff_vs_torch']})")
+        build_int8()
+        print(f"built {onnx_path()} (max |diff| vs torch {man['check']['max_abs_diff_vs_torch']}) and {onnx_path('int8')}")
         return 0
-    why = problem()
-    if why is None:
-        print(f"ONNX encoder OK: {onnx_path()}")
-        return 0
-    if args.command == "check":
+    if args.command == "ensure":
+        return ensure()
+    bad = [why for why in map(problem, KINDS) if why]
+    for why in bad:
         print(f"{why}: {FIX}")
-        return 1
-    print(f"{why}: rebuilding it from the installed weights (about 20 s)...", flush=True)
-    man = build()
-    why = problem()
-    if why:
-        print(f"rebuilt, but still: {why}", file=sys.stderr)
-        return 1
-    print(f"built {onnx_path()} (max |diff| vs torch {man['check']['max_abs_diff_vs_torch']})")
-    return 0
+    if not bad:
+        print("ONNX encoders OK: " + ", ".join(str(onnx_path(k)) for k in KINDS))
+    return 1 if bad else 0
 
 
 if __name__ == "__main__":

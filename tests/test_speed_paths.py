@@ -107,7 +107,7 @@ def test_missing_or_corrupt_export_is_reported_with_the_command(tmp_path: Path, 
 
 def test_unknown_backend_is_a_clear_error(monkeypatch) -> None:
     monkeypatch.setenv("POLINAV_ENCODER", "tensorflow")
-    with pytest.raises(ValueError, match="POLINAV_ENCODER.*onnx, torch"):
+    with pytest.raises(ValueError, match="POLINAV_ENCODER.*onnx, int8, torch"):
         encoder.backend()
 
 
@@ -172,10 +172,8 @@ def test_a_turn_gives_minilm_one_row_shared_by_nlu_and_politeness(onnx_ok: None)
         if group is None:  # not parsed by the NLU (other scripts, too long): politeness encodes alone
             continue
         rows = {tuple(ids) for ids in enc.ids(list(dict.fromkeys(group)))}
-        want = 1 + (strategies.without_urgency(clean(t)) is not None)
-        # a foreign courtesy phrase ("auf wiedersehen"): the NLU reads its English form
-        # (dialogue/nlu/phrases.py), politeness the visitor's own words, so a second row
-        want += phrases.english(t) is not None
+        # a foreign courtesy phrase ("auf wiedersehen"): both read its English form (dialogue/nlu/phrases.py)
+        want = 1 + (strategies.without_urgency(clean(phrases.english(t) or t)) is not None)
         assert len(rows) <= want, (t, group)
         one += want == 1
     assert one > 800  # the distinct texts without urgency markers (measured: 850 of 927)

@@ -4,7 +4,8 @@
 RNN and Snips NLU, both trained on the scenario dataset, fused by calibrated confidence (see
 dialogue/nlu/fusion.py for the rule); a TakeToPlace without request force comes back as OutOfScope with
 the room it named in `"mentions"` (dialogue/nlu/policy.py: `unasked`). The models are loaded once, lazily, under a lock, from
-models/checkpoints/nlu (override: POLINAV_NLU_DIR); `python -m models.nlu.train` rebuilds them.
+models/checkpoints/nlu, or nlu-int8 with POLINAV_ENCODER=int8 (override: POLINAV_NLU_DIR; the HRNN reads
+the MiniLM vectors it was trained on, whatever the path); `python -m models.nlu.train` rebuilds them.
 Any string is accepted: empty, very long (> max_chars in data/nlu/fusion.yaml), emoji, other scripts
 and control characters give a valid result (OutOfScope); a non-string raises TypeError.
 """
@@ -17,7 +18,14 @@ from pathlib import Path
 from typing import Any
 
 CHECKPOINT_DIR = Path(__file__).resolve().parents[2] / "models" / "checkpoints" / "nlu"
-__all__ = ["understand", "NLU", "get_nlu", "is_loaded", "CHECKPOINT_DIR"]
+INT8_DIR = CHECKPOINT_DIR.with_name("nlu-int8")  # trained on int8 MiniLM vectors (docs/speed.md)
+__all__ = ["understand", "NLU", "get_nlu", "is_loaded", "CHECKPOINT_DIR", "INT8_DIR", "default_dir"]
+
+
+def default_dir() -> Path:
+    """POLINAV_NLU_DIR, else the checkpoints of POLINAV_ENCODER's vectors."""
+    from models.encoder import vectors
+    return Path(os.environ.get("POLINAV_NLU_DIR") or (INT8_DIR if vectors() == "int8" else CHECKPOINT_DIR))
 
 
 class NLU:
@@ -45,7 +53,7 @@ class NLU:
         if missing:
             raise FileNotFoundError(f"NLU checkpoints missing in {ckpt_dir}: {missing}; "
                                     "run `python -m models.nlu.train`")
-        fast = encoder.backend() == "onnx" if fast is None else fast
+        fast = encoder.backend() != "torch" if fast is None else fast
         if not fast:
             import torch
             torch.set_num_threads(1)
@@ -63,7 +71,7 @@ class NLU:
         try:
             rnn = RNNNLU.load(ckpt_dir / "hrnn", fast=fast)
             if rnn.model.cfg.sent_dim:  # wide & deep act head: load MiniLM now, not in a visitor's turn
-                encoder.load_fast() if fast else encoder.load_torch()
+                encoder.load(rnn.which)
         finally:
             worker.join()
         if errors:
@@ -76,7 +84,7 @@ class NLU:
         return {"path": "fast" if self.rnn.fast else "reference",
                 "hrnn": "numpy" if self.rnn.fast else "torch",
                 "snips": "loaded without scikit-learn" if getattr(self.snips, "light", False) else "stock",
-                "encoder": encoder.info("onnx" if self.rnn.fast else "torch") if self.rnn.model.cfg.sent_dim else None}
+                "encoder": encoder.info(self.rnn.which) if self.rnn.model.cfg.sent_dim else None}
 
     def _english_enough(self, text: str) -> bool:
         letters = [c for c in text if c.isalpha()]
@@ -105,7 +113,7 @@ class NLU:
             # Runtime runs it while Snips parses here, and while the other models' MiniLM-free
             # parts (the politeness BiGRU) run before the HRNN waits for its vector (docs/speed.md)
             from models import encoder
-            encoder.prefetch([group])
+            encoder.prefetch([group], which=self.rnn.which)
             wait_work = lambda: encoder.turn_work(text)  # noqa: E731
         with self._snips_lock:
             snips_res = self.snips.parse(clean)
@@ -170,7 +178,7 @@ def get_nlu() -> NLU:
     if _instance is None:
         with _lock:
             if _instance is None:
-                _instance = NLU.load(Path(os.environ.get("POLINAV_NLU_DIR", CHECKPOINT_DIR)))
+                _instance = NLU.load(default_dir())
     return _instance
 
 

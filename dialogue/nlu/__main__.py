@@ -92,7 +92,7 @@ def _schedule(lines: list[str]) -> None:
         from dialogue.nlu import get_nlu
         from models import encoder
         nlu = get_nlu()
-        encoder.prefetch([g for g in map(nlu.encoder_group, lines) if g], merged=True)
+        encoder.prefetch([g for g in map(nlu.encoder_group, lines) if g], merged=True, which=nlu.rnn.which)
     except Exception:  # noqa: BLE001
         pass
 
@@ -106,12 +106,11 @@ def _precompute(lines: list[str]) -> None:
     except Exception:  # noqa: BLE001
         pass
     try:
-        from dialogue.politeness import get_scorer
+        from dialogue.politeness import get_scorer, scored_text
         from models.politeness.checkpoint import Predictor
-        from models.politeness.text import clean
         s = get_scorer()
         if hasattr(s.rnn, "gru"):      # the numpy BiGRU (fast path)
-            texts = [t for line in lines for t in Predictor.scored_texts([clean(line)])[0]]
+            texts = [t for line in lines for t in Predictor.scored_texts([scored_text(line)])[0]]
             s.rnn.gru.precompute([s.rnn.emb[s.vocab.encode(t)] for t in dict.fromkeys(texts)])
     except Exception:  # noqa: BLE001
         pass

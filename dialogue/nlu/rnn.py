@@ -24,18 +24,22 @@ def _softmax(x: np.ndarray) -> np.ndarray:
 class RNNNLU:
     """Wraps a trained HRNN (torch or numpy) + tokenizer. Stateless at inference: thread-safe."""
 
-    def __init__(self, model: Any, tok: Tokenizer) -> None:
+    def __init__(self, model: Any, tok: Tokenizer, trained_on: str | None = None) -> None:
+        from models.encoder import for_vectors
         self.model = model.eval() if hasattr(model, "eval") else model
         self.tok = tok
         self.fast = not hasattr(model, "state_dict")  # the numpy forward (rnn_np.NumpyHRNN)
+        # the encoder backend of its MiniLM rows: the vectors it was trained on ("int8" / "fp32";
+        # None, a model being trained: POLINAV_ENCODER's), read by ONNX (fast) or torch (reference)
+        self.which = for_vectors(trained_on, self.fast)
 
     @classmethod
     def load(cls, path: Path, fast: bool = False) -> "RNNNLU":
         if fast:
             from dialogue.nlu import rnn_np
-            return cls(*rnn_np.load(path))
+            return cls(*rnn_np.load(path), trained_on(path))
         from models.nlu import hrnn
-        return cls(*hrnn.load(path))
+        return cls(*hrnn.load(path), trained_on(path))
 
     def logits(self, texts: list[str], while_waiting: Callable[[], None] | None = None) -> dict[str, np.ndarray]:
         """{"act": [B, A], "slot": [B, S], "value_raw": [B, V]} float32 arrays. `while_waiting`
@@ -47,10 +51,10 @@ class RNNNLU:
             states = [self.model.states(self.tok, t) for t in texts]
             if while_waiting is not None:
                 while_waiting()
-            sent = sentence_arrays(self.model, self.tok, texts, "onnx")
+            sent = sentence_arrays(self.model, self.tok, texts, self.which)
             outs = [self.model.heads(s, None if sent is None else sent[i]) for i, s in enumerate(states)]
             return {k: np.stack([o[k] for o in outs]) for k in ("act", "slot", "value_raw")}
-        sent = sentence_arrays(self.model, self.tok, texts, "torch")
+        sent = sentence_arrays(self.model, self.tok, texts, self.which)
         import torch
         with torch.no_grad():
             out = self.model(*self.tok.encode(texts), sent=None if sent is None else torch.from_numpy(sent))
@@ -102,6 +106,13 @@ class RNNNLU:
 
     def parse(self, text: str, temperature: float = 1.0, while_waiting: Callable[[], None] | None = None) -> SourceResult:
         return self.parse_batch([text], temperature, while_waiting)[0]
+
+
+def trained_on(path: Path) -> str:
+    """"int8" or "fp32": the MiniLM vectors the HRNN checkpoint in `path` was trained on
+    (models.nlu.hrnn.save records it; absent: fp32, the checkpoints from before int8)."""
+    import json
+    return json.loads((Path(path) / "tokenizer.json").read_text()).get("encoder_vectors", "fp32")
 
 
 # (encoder backend, text) -> vector; filled only by training / evaluation (prime), never by user input

@@ -112,9 +112,12 @@ def save(model: HRNN, tok: Tokenizer, path: Path) -> None:
     path = Path(path)
     path.mkdir(parents=True, exist_ok=True)
     torch.save(model.state_dict(), path / "weights.pt")
-    (path / "tokenizer.json").write_text(json.dumps(
-        {"vocab": tok.vocab, "config": asdict(model.cfg), "acts": list(ACTS), "slots": list(SLOTS),
-         "values": list(VALUES)}))
+    from models.encoder import vectors
+    meta = {"vocab": tok.vocab, "config": asdict(model.cfg), "acts": list(ACTS), "slots": list(SLOTS),
+            "values": list(VALUES)}
+    if model.cfg.sent_dim:  # which MiniLM vectors it was trained on (absent: fp32, before int8 existed)
+        meta["encoder_vectors"] = vectors()
+    (path / "tokenizer.json").write_text(json.dumps(meta))
 
 
 def load(path: Path) -> tuple[HRNN, Tokenizer]:

@@ -22,9 +22,18 @@ if TYPE_CHECKING:  # torch, sklearn: imported only by the reference path (the fa
     from models.politeness.corpus_model import CorpusModel
     from models.politeness.rnn import PolitenessRNN
 
-# POLINAV_POLITENESS_DIR: another checkpoint folder (evaluating a candidate before it is committed)
-CKPT_DIR = Path(os.environ.get("POLINAV_POLITENESS_DIR")
-                or Path(__file__).resolve().parents[1] / "checkpoints" / "politeness")
+FP32_DIR = Path(__file__).resolve().parents[1] / "checkpoints" / "politeness"
+INT8_DIR = FP32_DIR.with_name("politeness-int8")  # the head trained on int8 MiniLM vectors (docs/speed.md)
+
+
+def default_dir() -> Path:
+    """POLINAV_POLITENESS_DIR (another checkpoint folder: evaluating a candidate before it is
+    committed), else the checkpoint of POLINAV_ENCODER's vectors."""
+    from models.encoder import vectors
+    return Path(os.environ.get("POLINAV_POLITENESS_DIR") or (INT8_DIR if vectors() == "int8" else FP32_DIR))
+
+
+CKPT_DIR = default_dir()  # at import (the command-line defaults); load() asks again
 DEFAULT_THRESHOLDS = (-1 / 3, 1 / 3)
 
 
@@ -132,12 +141,14 @@ def save(model: "PolitenessRNN", vocab: Vocab, head: LinearHead | None, manifest
     return directory / "model.pt"
 
 
-def load(directory: Path = CKPT_DIR, fast: bool | None = None) -> Predictor:
-    """The shipped scorer. `fast` (default: POLINAV_ENCODER=onnx, docs/speed.md): the same arrays
-    read without torch (models.ptread) and the BiGRU run in numpy; otherwise the torch model."""
+def load(directory: Path | None = None, fast: bool | None = None) -> Predictor:
+    """The shipped scorer (default: default_dir()). `fast` (default: POLINAV_ENCODER is not torch,
+    docs/speed.md): the same arrays read without torch (models.ptread) and the BiGRU run in numpy;
+    otherwise the torch model. The head reads the MiniLM vectors its manifest says it was trained on."""
+    from models.encoder import backend, for_vectors
+    directory = Path(directory or default_dir())
     if fast is None:
-        from models.encoder import backend
-        fast = backend() == "onnx"
+        fast = backend() != "torch"
     if fast:
         from models import ptread
         from models.politeness.rnn_np import NumpyPolitenessRNN
@@ -157,8 +168,9 @@ def load(directory: Path = CKPT_DIR, fast: bool | None = None) -> Predictor:
         h = blob["head"]
         head = LinearHead.from_state({"words": h["words"], "n_max": h["n_max"], "emb_scale": h.get("emb_scale", 0.0),
                                       **{k: arr(h[k]) for k in ("idf", "coef", "intercept")}})
-        head.encoder_backend = "onnx" if fast else "torch"
     manifest = json.loads((directory / "manifest.json").read_text())
+    if head is not None:
+        head.encoder_backend = for_vectors(manifest.get("encoder_vectors", "fp32"), fast)
     if head is not None:
         head.emb_text = manifest.get("head_emb_text", "text")
         if head.emb_text not in EMB_TEXTS:

@@ -23,7 +23,7 @@ import numpy as np
 
 from models import encoder
 
-NAME = "all-MiniLM-L6-v2@gt-0.1.0/each"  # "/each": encoded alone (see above)
+NAME = "all-MiniLM-L6-v2@gt-0.1.0/each"  # "/each": encoded alone (see above); "/int8" added for int8 vectors
 PREFIX = "v3-"  # shard names; "v2-" shards held batch-dependent vectors and are ignored
 
 
@@ -32,9 +32,14 @@ def cache_dir() -> Path:
     return Path(base) / "minilm"
 
 
-def _key(text: str) -> bytes:
+def _name() -> str:
+    """The cache's encoder name: the vectors of POLINAV_ENCODER (fp32: torch; int8: the int8 file)."""
+    return NAME + "/int8" if encoder.vectors() == "int8" else NAME
+
+
+def _key(text: str, name: str = NAME) -> bytes:
     # hex, not the raw digest: numpy "S" arrays drop trailing NUL bytes
-    return hashlib.sha1(f"{NAME}\0{text}".encode("utf-8", "replace")).hexdigest().encode()
+    return hashlib.sha1(f"{name}\0{text}".encode("utf-8", "replace")).hexdigest().encode()
 
 
 _MEM: dict[bytes, np.ndarray] = {}
@@ -61,7 +66,8 @@ def encode(texts: list[str], progress: bool = False, desc: str = "MiniLM embeddi
     """(n, DIM) float32, from the cache where possible; misses are encoded and stored."""
     d = cache_dir()
     _load_shards(d)
-    keys = [_key(t) for t in texts]
+    name = _name()
+    keys = [_key(t, name) for t in texts]
     miss = list(dict.fromkeys(t for t, k in zip(texts, keys) if k not in _MEM))
     if miss:
         chunks = [miss[i : i + 256] for i in range(0, len(miss), 256)]
@@ -70,8 +76,8 @@ def encode(texts: list[str], progress: bool = False, desc: str = "MiniLM embeddi
             chunks = tqdm(chunks, desc=f"{desc} ({len(miss)} new, cached in {d})", unit="x256")
         d.mkdir(parents=True, exist_ok=True)
         for chunk in chunks:
-            vecs = encoder.encode_each(chunk)  # canonical: alone, not in a batch
-            ks = np.array([_key(t) for t in chunk], dtype="S40")
+            vecs = encoder.encode_each(chunk, encoder.vectors())  # canonical: alone, not in a batch
+            ks = np.array([_key(t, name) for t in chunk], dtype="S40")
             name = f"{PREFIX}{uuid.uuid4().hex}.npz"
             tmp = d / f".tmp-{name}"
             with open(tmp, "wb") as fh:

@@ -75,7 +75,7 @@ class LinearHead:
     intercept: np.ndarray  # (3,)
     n_max: int = 2
     emb_scale: float = 0.0  # weight of the MiniLM block (0: no embeddings)
-    encoder_backend: str | None = None  # "onnx" / "torch" as loaded (checkpoint.load); None: POLINAV_ENCODER
+    encoder_backend: str | None = None  # "onnx" / "int8" / "torch" as loaded (checkpoint.load); None: POLINAV_ENCODER
     emb_text: str = "text"  # EMB_TEXTS: the manifest's head_emb_text (checkpoint.load)
 
     def encoder_texts(self, texts: list[str]) -> list[str]:
@@ -132,7 +132,7 @@ class LinearHead:
     def proba(self, texts: list[str], emb: np.ndarray | None = None) -> np.ndarray:
         """(N, 3) class probabilities in CLASSES order (fast path: `logits`; reference: the
         sparse features, as trained)."""
-        fast = (self.encoder_backend or encoder.backend()) == "onnx"
+        fast = (self.encoder_backend or encoder.backend()) != "torch"
         z = self.logits(texts, emb) if fast else self.features(texts, emb) @ self.coef.T + self.intercept
         z = np.asarray(z) - np.max(z, axis=1, keepdims=True)
         e = np.exp(z)

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from models import encoder
 from models.politeness import checkpoint, corpus, corpus_model, dev, embeddings, pipeline, scenario, strategies
 from models.politeness.fit import FitConfig
 
@@ -91,6 +92,7 @@ def main(argv: list[str] | None = None) -> int:
         "rnn_weight": weight,
         "head_emb_scale": choice.emb_scale,
         "head_emb_text": pipeline.HEAD_EMB_TEXT,
+        "encoder_vectors": encoder.vectors(),
         "corpus_weight": choice.corpus_weight,
         "corpus_model": ({"C": cmodel.params.C, "emb_scale": cmodel.params.emb_scale,
                           "strat_scale": cmodel.params.strat_scale, "inner_cv_accuracy": round(cinner, 4),
