@@ -67,7 +67,8 @@ examples: $(STAMP)
 clean-venv:
 	rm -rf $(VENV)
 
-# the ONNX export of MiniLM (the understanding fast path, docs/speed.md): built from the installed
-# weights when missing, corrupt or stale (sha256 in models/encoder_onnx.json); gitignored, 90 MB
+# the ONNX export of MiniLM (the understanding fast path, docs/speed.md) and its int8 quantisation:
+# built from the installed weights when missing, corrupt or stale (sha256 in models/encoder_onnx.json);
+# gitignored, 90 + 23 MB
 encoder: $(STAMP)
 	@$(PY) -m models.encoder_onnx ensure

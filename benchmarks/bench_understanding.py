@@ -3,7 +3,9 @@ registered features), as dialogue.session calls them. Prints (docs/speed.md):
 
 * latency p50/p95/p99 of a turn, fresh utterances (never seen: nothing cached) and repeated ones,
   on the machine as it is ("quiet") and with one busy process this benchmark starts ("loaded"),
-  for the fast path and (fewer turns) the reference path (POLINAV_ENCODER=torch);
+  for the default path, the fp32 ONNX path (POLINAV_ENCODER=onnx) and (fewer turns) the reference
+  path (POLINAV_ENCODER=torch); `--compare`: int8 and fp32 interleaved in one process (blocks of
+  BLOCK turns each in turn), the fair before/after on a shared machine;
 * the per-stage split of a fresh turn on the fast path;
 * start-up: a fresh process until both models answer, for each path; `python -m dialogue.nlu`
   over 1,000 lines, end to end.
@@ -21,6 +23,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 N_FAST = 300
 N_REF = 60
+BLOCK = 25
+DEFAULT = os.environ.get("POLINAV_ENCODER") or "int8"  # what the bench calls the default path
 READY = ("import time, sys; t0 = time.perf_counter()\n"
          "from dialogue.nlu import understand\nfrom dialogue.features import analyse\n"
          "understand('hello'); analyse('hello')\n"
@@ -80,6 +84,53 @@ class Busy:
         self.p.wait()
 
 
+_LOADED: dict[str, tuple] = {}  # backend -> (NLU, politeness scorer), for swapping paths in one process
+
+
+def use(path: str) -> None:
+    """Make `path` ("int8" / "onnx" / "torch") the process's understanding path: its checkpoints
+    and encoder (loaded once, then swapped in: dialogue.nlu and dialogue.politeness singletons)."""
+    import dialogue.nlu as nlu_mod
+    import dialogue.politeness as pol_mod
+    os.environ["POLINAV_ENCODER"] = path
+    if path not in _LOADED:
+        nlu_mod._instance, pol_mod._SCORER = None, None
+        _LOADED[path] = (nlu_mod.get_nlu(), pol_mod.get_scorer())
+    nlu_mod._instance, pol_mod._SCORER = _LOADED[path]
+
+
+def compare(n: int, paths: tuple[str, ...] = ("onnx", "int8")) -> None:
+    """Fresh turns, the paths interleaved in blocks of BLOCK turns (each path its own texts, from
+    the same pool), quiet and with one busy process: the before/after under the same load."""
+    texts = utterances(2 * n * len(paths))
+    for p in paths:
+        use(p)
+        _turns(["warm up", "Could you take me to the shop?"])
+    for cond in ("quiet", "loaded"):
+        lat: dict[str, list[float]] = {p: [] for p in paths}
+        cpu: dict[str, list[float]] = {p: [] for p in paths}
+        off = 0 if cond == "quiet" else n * len(paths)
+        with (Busy() if cond == "loaded" else _Nothing()):
+            for b in range(0, n, BLOCK):
+                for j, p in enumerate(paths):
+                    use(p)
+                    lo = off + b * len(paths) + j * BLOCK
+                    lat[p] += _turns(texts[lo:lo + min(BLOCK, n - b)])
+                    cpu[p] += CPU
+        print(f"interleaved, fresh turns, {cond}{' (+1 busy process)' if cond == 'loaded' else ''}  ({_load()})")
+        for p in paths:
+            print(f"  {p:<5} {_pct(lat[p])}  CPU per turn median {1000 * np.median(cpu[p]):.2f} ms "
+                  f"mean {1000 * np.mean(cpu[p]):.2f} ms (n={len(lat[p])})")
+
+
+class _Nothing:
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, *exc: object) -> None:
+        return None
+
+
 def latency_table(n: int, label: str) -> None:
     texts = utterances(2 * n)
     _turns(["warm up", "Could you take me to the shop?"])
@@ -107,16 +158,17 @@ def stages(n: int = 200) -> None:
     from models.politeness.text import clean
     nlu, pol = get_nlu(), get_scorer()
     rows: dict[str, list[float]] = {k: [] for k in (
-        "MiniLM, NLU text (ONNX)", "MiniLM, politeness rows left (ONNX)", "HRNN (numpy)", "Snips parse", "fusion",
+        "MiniLM, NLU text", "MiniLM, politeness rows left", "HRNN (numpy)", "Snips parse", "fusion",
         "politeness BiGRU (numpy)", "politeness head (tf-idf, strategies)", "other features (sentiment)")}
     tick = time.perf_counter
     for t in utterances(n):
         c = clean(t)
         scored, _ = pol.scored_texts([c])
-        a = tick(); encoder.encode([encoder_text(nlu.rnn.tok, t)]); rows["MiniLM, NLU text (ONNX)"].append(tick() - a)
+        a = tick(); encoder.encode([encoder_text(nlu.rnn.tok, t)], nlu.rnn.which); rows["MiniLM, NLU text"].append(tick() - a)
         # what politeness still encodes once the NLU's row is cached (head_emb_text nlu_words: only
         # the urgency-free variant, when there is one; docs/speed.md part 5)
-        a = tick(); encoder.encode(pol.encoder_texts([c])); rows["MiniLM, politeness rows left (ONNX)"].append(tick() - a)
+        a = tick(); encoder.encode(pol.encoder_texts([c]), pol.head.encoder_backend if pol.head else None)
+        rows["MiniLM, politeness rows left"].append(tick() - a)
         a = tick(); r = nlu.rnn.parse(t); rows["HRNN (numpy)"].append(tick() - a)  # its vector is cached now
         a = tick(); s = nlu.snips.parse(t); rows["Snips parse"].append(tick() - a)
         a = tick(); fuse(r, s, nlu.calibration, nlu.config); rows["fusion"].append(tick() - a)
@@ -124,10 +176,10 @@ def stages(n: int = 200) -> None:
         if pol.head:
             a = tick(); pol.head.dop(scored); rows["politeness head (tf-idf, strategies)"].append(tick() - a)
         a = tick(); sentiment(t); rows["other features (sentiment)"].append(tick() - a)
-    enc = encoder.load_fast()
+    enc = encoder.load(nlu.rnn.which)
     groups = [nlu.encoder_group(t) for t in utterances(n)]
     one = sum(len({tuple(i) for i in enc.ids(list(dict.fromkeys(g)))}) == 1 for g in groups if g)
-    print(f"per stage, fresh utterance, fast path, one after the other (a turn overlaps MiniLM with Snips)  ({_load()})")
+    print(f"per stage, fresh utterance, {nlu.rnn.which} path, one after the other (a turn overlaps MiniLM with Snips)  ({_load()})")
     print(f"  MiniLM rows a fresh turn: one (shared by the NLU and politeness) on {one} of {n} turns")
     for k, xs in rows.items():
         if not xs:
@@ -136,60 +188,33 @@ def stages(n: int = 200) -> None:
 
 
 def encoder_options(n: int = 200) -> None:
-    """The encoder choices measured (docs/speed.md): fp32 on 1 and 2 intra-op threads, and int8
-    dynamic quantization (built here in a temp dir from the fp32 export), with what int8 would
-    cost in agreement: cosine to fp32, HRNN acts and politeness classes that change."""
-    import tempfile
+    """The encoder files `make encoder` builds (docs/speed.md), on 1 and 2 intra-op threads, one
+    utterance at a time, and how far int8's vectors are from fp32's (the int8 checkpoints were
+    trained on int8 vectors: models/checkpoints/*-int8)."""
     import onnxruntime as ort
-    from onnxruntime.quantization import QuantType, quantize_dynamic
-    from dialogue.nlu import get_nlu
     from dialogue.nlu.rnn import encoder_text
-    from dialogue.politeness import get_scorer
+    from dialogue.nlu import get_nlu
     from models import encoder, encoder_onnx
-    from models.politeness.text import clean
-    fp32 = encoder.load_fast()
-    texts = utterances(n)
-    with tempfile.TemporaryDirectory() as tmp:
-        q = Path(tmp) / "int8.onnx"
-        import logging
-        logging.getLogger().setLevel(logging.ERROR)
-        # the shipped graph is fused (com.microsoft operators, whose outputs shape inference cannot
-        # type): tell the quantizer the tensors in between are float
-        from onnx import TensorProto
-        quantize_dynamic(str(encoder_onnx.onnx_path()), str(q), weight_type=QuantType.QInt8,
-                         extra_options={"DefaultTensorType": TensorProto.FLOAT})
-        variants = {}
-        for name, path, threads in (("fp32, 1 thread (shipped)", encoder_onnx.onnx_path(), 1),
-                                    ("fp32, 2 threads", encoder_onnx.onnx_path(), 2), ("int8, 1 thread", q, 1)):
+    keys = [encoder_text(get_nlu().rnn.tok, t) for t in utterances(n)]
+    fp32 = encoder.load_fast("fp32")
+    print(f"MiniLM options, one utterance at a time  ({_load()})")
+    out = {}
+    for kind in encoder_onnx.KINDS:
+        for threads in (1, 2):
             so = ort.SessionOptions()
             so.intra_op_num_threads, so.inter_op_num_threads = threads, 1
-            variants[name] = encoder_onnx.OnnxEncoder(ort.InferenceSession(str(path), so, providers=["CPUExecutionProvider"]),
-                                                      fp32.tokenizer, Path(path), threads)
-        nlu, pol = get_nlu(), get_scorer()
-        keys = [encoder_text(nlu.rnn.tok, t) for t in texts]
-        ref = fp32.embed(keys)
-        print(f"MiniLM options, one utterance at a time  ({_load()})")
-        for name, enc in variants.items():
-            lat = []
+            enc = encoder_onnx.OnnxEncoder(ort.InferenceSession(str(encoder_onnx.onnx_path(kind)), so,
+                                                                providers=["CPUExecutionProvider"]),
+                                           fp32.tokenizer, encoder_onnx.onnx_path(kind), threads, kind)
+            lat, cpu = [], []
             for k in keys:
-                a = time.perf_counter()
-                enc.run_ids(enc.ids([k]))
+                a, c = time.perf_counter(), time.process_time()
+                out[kind] = enc.run_ids(enc.ids([k]))
                 lat.append(time.perf_counter() - a)
-            print(f"  {name:<26} {_pct(lat)}")
-        e8 = variants["int8, 1 thread"].embed(keys)
-        cos = (e8 * ref).sum(1)
-        acts = [nlu.rnn.model.forward_one(nlu.rnn.tok, t, v)["act"].argmax() for t, v in zip(texts, ref)]
-        acts8 = [nlu.rnn.model.forward_one(nlu.rnn.tok, t, v)["act"].argmax() for t, v in zip(texts, e8)]
-        ptexts = [clean(t) for t in texts]
-        etexts = pol.head.encoder_texts(ptexts) if pol.head else []  # what the head gives MiniLM
-        d32 = pol.head.dop(ptexts, fp32.embed(etexts)) if pol.head and pol.head.emb_scale else None
-        line = (f"  int8 vs fp32: cosine mean {cos.mean():.3f} min {cos.min():.3f}; HRNN act changes on "
-                f"{sum(a != b for a, b in zip(acts, acts8))} of {len(texts)} utterances")
-        if d32 is not None:
-            d8 = pol.head.dop(ptexts, variants["int8, 1 thread"].embed(etexts))
-            flips = sum(pol.thresholds.classify(float(a)) != pol.thresholds.classify(float(b)) for a, b in zip(d32, d8))
-            line += f"; politeness head DoP max |diff| {np.abs(d32 - d8).max():.3f}, {flips} class changes"
-        print(line + "  -> int8 not shipped (the checkpoints were trained on fp32 vectors)")
+                cpu.append(time.process_time() - c)
+            print(f"  {kind}, {threads} thread{'s' if threads > 1 else ' '}  {_pct(lat)}  CPU median {1000 * np.median(cpu):.2f} ms")
+    cos = (encoder.encode(keys, "int8") * fp32.embed(keys)).sum(1)
+    print(f"  int8 vs fp32 vectors: cosine mean {cos.mean():.4f} min {cos.min():.4f} on {n} utterances")
 
 
 def _child(cmd: list[str], env: dict, stdin: str | None = None) -> tuple[float, float, str]:
@@ -205,37 +230,43 @@ def _child(cmd: list[str], env: dict, stdin: str | None = None) -> tuple[float, 
 
 
 def startup() -> None:
-    for path in ("onnx", "torch"):
+    for path in ("int8", "onnx", "torch"):
         wall, cpu, out = _child([sys.executable, "-c", READY], {**os.environ, "POLINAV_ENCODER": path})
         line = next((x for x in out.splitlines() if x.startswith("READY")), out[-300:])
         print(f"start-up, {path:5s} path: process start -> both models answered {wall:5.2f} s wall, "
               f"{cpu:5.2f} s CPU  (in-process {line})  ({_load()})")
-    wall, cpu, out = _child([sys.executable, "-m", "dialogue.nlu"], {**os.environ, "POLINAV_ENCODER": "onnx"},
+    wall, cpu, out = _child([sys.executable, "-m", "dialogue.nlu"], {**os.environ, "POLINAV_ENCODER": DEFAULT},
                             "\n".join(utterances(1000)) + "\n")
-    print(f"python -m dialogue.nlu over 1,000 fresh lines, fast path: {wall:.2f} s wall, {cpu:.2f} s CPU in all "
+    print(f"python -m dialogue.nlu over 1,000 fresh lines, {DEFAULT} path: {wall:.2f} s wall, {cpu:.2f} s CPU in all "
           f"({len(out.splitlines())} JSON lines)  ({_load()})")
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`--latency-only`: just the fast path's turn latency table (quiet and + 1 busy process)."""
+    """`--latency-only`: the default path's turn latency table (quiet and + 1 busy process);
+    `--compare`: int8 and fp32 interleaved in one process (the before/after on a shared machine)."""
     import warnings
     warnings.filterwarnings("ignore")
-    if "--latency-only" in (sys.argv[1:] if argv is None else argv):
-        os.environ["POLINAV_ENCODER"] = "onnx"
-        latency_table(N_FAST, "fast path (ONNX MiniLM, numpy HRNN/BiGRU)")
+    args = sys.argv[1:] if argv is None else argv
+    if "--compare" in args:
+        compare(N_FAST)
+        return 0
+    if "--latency-only" in args:
+        use(DEFAULT)
+        latency_table(N_FAST, f"default path ({DEFAULT} MiniLM, numpy HRNN/BiGRU)")
         return 0
     startup()
-    os.environ["POLINAV_ENCODER"] = "onnx"
-    latency_table(N_FAST, "fast path (ONNX MiniLM, numpy HRNN/BiGRU)")
+    use(DEFAULT)
+    latency_table(N_FAST, f"default path ({DEFAULT} MiniLM, numpy HRNN/BiGRU)")
     stages()
+    if DEFAULT != "onnx":
+        use("onnx")
+        latency_table(N_FAST, "fp32 path (POLINAV_ENCODER=onnx, numpy HRNN/BiGRU)")
+    compare(N_REF * 2)
     encoder_options()
     if os.environ.get("POLINAV_BENCH_REFERENCE", "1") != "0":
-        os.environ["POLINAV_ENCODER"] = "torch"
-        import dialogue.nlu as nlu_mod
-        import dialogue.politeness as pol_mod
-        nlu_mod._instance, pol_mod._SCORER = None, None  # reload both on the reference path
+        use("torch")
         latency_table(N_REF, "reference path (POLINAV_ENCODER=torch: sentence-transformers, torch HRNN/BiGRU)")
-        os.environ["POLINAV_ENCODER"] = "onnx"
+    use(DEFAULT)
     return 0
 
 

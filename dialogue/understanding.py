@@ -21,12 +21,12 @@ def info() -> dict[str, Any]:
         backend = encoder.backend()
     except ValueError as e:
         return {"configured": "invalid", "error": str(e)}
-    out: dict[str, Any] = {"configured": "fast" if backend == "onnx" else "reference", "encoder_backend": backend,
+    out: dict[str, Any] = {"configured": "fast" if backend != "torch" else "reference", "encoder_backend": backend,
                            "nlu": nlu.get_nlu().info() if nlu.is_loaded() else "not loaded",
                            "politeness": politeness.info() if politeness.is_loaded() else "not loaded"}
-    if backend == "onnx":
+    if backend != "torch":
         from models.encoder_onnx import FIX, problem
-        why = problem()
+        why = problem(encoder.KIND[backend])
         out["onnx_file"] = "ok" if why is None else f"{why}: {FIX}"
     out["torch_imported"] = "torch" in sys.modules
     out["sklearn_imported"] = "sklearn" in sys.modules

@@ -54,8 +54,8 @@ def score(golds: list[Example], preds: list[tuple[str, dict[str, str]]]) -> dict
 
 def evaluate_split(split: str = "heldout", ckpt_dir: Path | None = None) -> dict[str, dict[str, float]]:
     """Scores of each source and the fusion on a hand-written split ("heldout" or "dev")."""
-    from dialogue.nlu import CHECKPOINT_DIR, NLU
-    nlu = NLU.load(Path(ckpt_dir or CHECKPOINT_DIR))
+    from dialogue.nlu import NLU, default_dir
+    nlu = NLU.load(Path(ckpt_dir or default_dir()))
     exs = load_examples(split)
     preds = predict(nlu, exs)
     return {s: score(exs, preds[s]) for s in SOURCES}
@@ -77,11 +77,11 @@ def confusion(golds: list[Example], preds: list[tuple[str, dict[str, str]]]) -> 
 
 def cross_validate(folds: int, epochs: int, sentence_encoder: bool = True) -> tuple[dict[str, dict[str, float]], list[Example], dict[str, list]]:
     """Grouped k-fold CV; returns pooled scores, the gold list and the pooled predictions."""
-    from dialogue.nlu import CHECKPOINT_DIR, NLU
+    from dialogue.nlu import NLU, default_dir
     from dialogue.nlu.fusion import Calibration
     from models.nlu.fit import FitConfig
     from models.nlu.train import fit_both
-    cal_path = CHECKPOINT_DIR / "calibration.json"
+    cal_path = default_dir() / "calibration.json"
     cal = Calibration.load(cal_path) if cal_path.exists() else Calibration()
     grouped = load_grouped("train")
     golds: list[Example] = []
@@ -115,12 +115,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--epochs", type=int, default=5,
                     help="HRNN epochs per fold (5, not 8, keeps make eval to a few minutes)")
     ap.add_argument("--errors", action="store_true", help="list held-out and dev errors of the fusion")
-    ap.add_argument("--ckpt", type=Path, default=None, help="checkpoint folder (default: the committed one)")
+    ap.add_argument("--ckpt", type=Path, default=None, help="checkpoint folder (default: the committed one of "
+                    "POLINAV_ENCODER's vectors, dialogue.nlu.default_dir)")
     args = ap.parse_args(argv or [])
     import torch
     torch.set_num_threads(1)
-    from dialogue.nlu import CHECKPOINT_DIR, NLU
-    nlu = NLU.load(args.ckpt or CHECKPOINT_DIR)
+    from dialogue.nlu import NLU, default_dir
+    nlu = NLU.load(args.ckpt or default_dir())
     titles = {"heldout": "held-out split ({n} hand-written utterances, committed checkpoints)",
               "dev": "dev split ({n} blind natural utterances written from scenario.md, committed checkpoints)"}
     for split, title in titles.items():

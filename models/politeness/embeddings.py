@@ -66,8 +66,8 @@ def encode(texts: list[str], progress: bool = False, desc: str = "MiniLM embeddi
     """(n, DIM) float32, from the cache where possible; misses are encoded and stored."""
     d = cache_dir()
     _load_shards(d)
-    name = _name()
-    keys = [_key(t, name) for t in texts]
+    enc_name = _name()
+    keys = [_key(t, enc_name) for t in texts]
     miss = list(dict.fromkeys(t for t, k in zip(texts, keys) if k not in _MEM))
     if miss:
         chunks = [miss[i : i + 256] for i in range(0, len(miss), 256)]
@@ -77,7 +77,7 @@ def encode(texts: list[str], progress: bool = False, desc: str = "MiniLM embeddi
         d.mkdir(parents=True, exist_ok=True)
         for chunk in chunks:
             vecs = encoder.encode_each(chunk, encoder.vectors())  # canonical: alone, not in a batch
-            ks = np.array([_key(t, name) for t in chunk], dtype="S40")
+            ks = np.array([_key(t, enc_name) for t in chunk], dtype="S40")
             name = f"{PREFIX}{uuid.uuid4().hex}.npz"
             tmp = d / f".tmp-{name}"
             with open(tmp, "wb") as fh:
