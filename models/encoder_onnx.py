@@ -2,8 +2,9 @@
 
 Why: the torch / sentence-transformers encoder took 16-37 ms an utterance and ~10 s to import;
 the same graph on ONNX Runtime (fp32, one intra-op thread) takes ~4-5 ms and imports in
-~0.5 s, with embeddings within 4e-7 of the reference (docs/speed.md has the measurements, and
-why int8 is not used: cosine 0.94 to fp32, too far for checkpoints that were trained on fp32).
+~0.5 s, with embeddings within 4e-7 of the reference (docs/speed.md has the measurements). An int8
+quantisation of it (build_int8: ~3 vs 5.5 ms CPU a row, cosine 0.987 to fp32) is built beside it; it
+serves only checkpoints trained on its vectors (POLINAV_ENCODER=int8, docs/speed.md part 6).
 The export uses BERT's eager attention (not SDPA: its masking ops hide the attention pattern) and
 ONNX Runtime's offline BERT fusion (Attention, SkipLayerNormalization, EmbedLayerNormalization,
 BiasGelu): 687 -> 64 nodes, ~20 % less CPU an utterance, still fp32 (3e-7 from the unfused graph).
