@@ -24,7 +24,7 @@ ROOT = Path(__file__).resolve().parents[1]
 N_FAST = 300
 N_REF = 60
 BLOCK = 25
-DEFAULT = os.environ.get("POLINAV_ENCODER") or "int8"  # what the bench calls the default path
+DEFAULT = os.environ.get("POLINAV_ENCODER") or "onnx"  # the default path (models.encoder.DEFAULT; int8: selectable)
 READY = ("import time, sys; t0 = time.perf_counter()\n"
          "from dialogue.nlu import understand\nfrom dialogue.features import analyse\n"
          "understand('hello'); analyse('hello')\n"
