@@ -28,7 +28,7 @@ def test_heldout_and_dev_never_in_train() -> None:
 def test_dev_rows_keep_the_writers_text_normalised() -> None:
     """The blind set is written as people type (capitals, punctuation, apostrophes): the loader
     normalises it the way the models see every input, and validates its labels."""
-    rows = dataset._hand_written(dataset.DEV)
+    rows = dataset.hand_written(dataset.DEV)
     assert len(rows) >= 180
     raw = dataset._load_yaml(dataset.DEV)["examples"]
     assert any(any(c.isupper() for c in r[0]) for r in raw) and any("?" in r[0] for r in raw)

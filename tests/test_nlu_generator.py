@@ -27,7 +27,7 @@ def _rows(grouped: tuple[Grouped, ...], skip: set[str]) -> list[tuple]:
 
 def _held_out(train: tuple[Grouped, ...], path: Path) -> list[str]:
     texts = {g.example.text for g in train}
-    return [e.text for e in dataset._hand_written(path) if e.text not in texts]
+    return [e.text for e in dataset.hand_written(path) if e.text not in texts]
 
 
 @pytest.fixture(scope="module")

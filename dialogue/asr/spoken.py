@@ -64,13 +64,13 @@ def set_items(path: Path, variants: int = 1, voices: tuple[str, ...] = VOICES) -
     """Every row of a YAML text set in the hand-written splits' format (`examples: [[text, act,
     slots, politeness], ...]`, e.g. a sealed blind set), validated by the NLU's own reader (a bad
     row raises ValueError naming it); all rows, also those the generator produces."""
-    from models.nlu.dataset import _hand_written
+    from models.nlu.dataset import hand_written
     unknown = sorted(set(voices) - set(VOICES))
     if unknown or not voices:
         raise ValueError(f"--voices: unknown espeak-ng voice(s) {unknown}; known: {list(VOICES)}")
     return [Item(f"{i:04d}" + (f"_{k}" if variants > 1 else ""), ex.text, ex.act, dict(ex.slots),
                  ex.politeness, *variant(i, k, voices))
-            for i, ex in enumerate(_hand_written(Path(path))) for k in range(variants)]
+            for i, ex in enumerate(hand_written(Path(path))) for k in range(variants)]
 
 
 def split_items(split: str, variants: int = 1) -> list[Item]:

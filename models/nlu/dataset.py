@@ -128,7 +128,7 @@ def _load_yaml(path: Path) -> Any:
         return yaml.safe_load(fh)
 
 
-def _hand_written(path: Path) -> tuple[Example, ...]:
+def hand_written(path: Path) -> tuple[Example, ...]:
     """Rows [text, act, slots or null, politeness] of a hand-written YAML split, validated."""
     out = []
     for row in _load_yaml(path)["examples"]:
@@ -147,7 +147,7 @@ def _hand_split(path: Path, streams: str | None = None) -> tuple[Example, ...]:
     """Hand-written examples whose text the generator does not also produce (those are not held out:
     the deployed models should know "hello" and "stop"), so no held-out text is ever trained on."""
     train = {g.example.text for g in _train_grouped(streams)}
-    return tuple(e for e in _hand_written(path) if e.text not in train)
+    return tuple(e for e in hand_written(path) if e.text not in train)
 
 
 def generate_train(spec: dict[str, Any]) -> tuple[Grouped, ...]:
@@ -243,7 +243,7 @@ def data_hash(streams: str | None = None) -> str:
     h = hashlib.sha256()
     rows = [(g.group, e.text, e.act, sorted(e.slots.items()), e.politeness)
             for g in _train_grouped(streams) for e in [g.example]]
-    hand = [(e.text, e.act, sorted(e.slots.items()), e.politeness) for p in (HELDOUT, DEV) for e in _hand_written(p)]
+    hand = [(e.text, e.act, sorted(e.slots.items()), e.politeness) for p in (HELDOUT, DEV) for e in hand_written(p)]
     h.update(repr((rows, hand, entity_surfaces())).encode())
     h.update(SPELLING.read_bytes())
     return h.hexdigest()
