@@ -53,14 +53,16 @@ def error_response(status: int, code: str, message: str, field: str | None = Non
     return response
 
 
-def field_path(loc: tuple) -> str | None:
-    """pydantic's loc tuple as a JSON path: ('target', 0, 'x') -> 'target[0].x'."""
+def field_path(loc: tuple, key_last: bool = False) -> str | None:
+    """pydantic's loc tuple as a JSON path: ('target', 0, 'x') -> 'target[0].x'. With key_last the
+    last part is the client's own key (an unknown field), kept even if it looks like a validator's
+    name: a body key "function-" is the client's, and the error must name it."""
     out = ""
-    for part in loc:
+    for i, part in enumerate(loc):
         if isinstance(part, int):
             out += f"[{part}]"
-        elif not str(part).startswith(("function-", "model-")):  # validator names, not fields
-            out += ("." if out else "") + str(part)
+        elif (key_last and i == len(loc) - 1) or not str(part).startswith(("function-", "model-")):
+            out += ("." if out else "") + str(part)  # (validator names are not fields)
     return out or None
 
 
@@ -68,7 +70,7 @@ def from_validation_error(exc: ValidationError) -> ApiError:
     """The first error of a pydantic ValidationError as a 400 naming the field."""
     first = exc.errors(include_url=False)[0]
     kind = first.get("type", "")
-    field = field_path(tuple(first.get("loc", ())))
+    field = field_path(tuple(first.get("loc", ())), key_last=kind == "extra_forbidden")
     msg = first.get("msg", "invalid value")
     original = first.get("ctx", {}).get("error")
     where = f"'{field}'" if field else "the body"

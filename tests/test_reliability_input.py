@@ -11,7 +11,7 @@ import string
 from urllib.parse import quote
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from hypothesis import strategies as st
 
 from server.openapi import ROUTES
@@ -150,6 +150,8 @@ def test_a_missing_required_field_is_named(client, path, key):
 @pytest.mark.parametrize("path", POSTS)
 @FUZZ
 @given(name=st.text(min_size=1, max_size=30), value=json_leaf)
+@example(name="function-", value=None)  # found by the fuzz in a clean-clone run: a key shaped like
+@example(name="model-x", value=1)       # pydantic's validator names was dropped from the error's field
 def test_an_unknown_field_is_named(client, path, name, value):
     if name in VALID[path] or name in ("location_id", "theta", "size_x", "size_y"):
         return
