@@ -116,10 +116,12 @@ def test_frozen_robot_counts_as_lost_and_heals_when_it_resumes(tmp_path):
                            what="the robot process to stop")
                 # each call gives up after its timeout; the backend's own watcher times out beside
                 # them, so by the third call the link may already be declared lost — and a call still
-                # waiting when the watcher closes the session ends with qi's "Session closed"
+                # waiting when the watcher closes the session ends with qi's "Session closed" or, when
+                # the socket goes first, "Socket is not connected" (both seen in clean-clone runs)
                 for _ in range(3):
                     with pytest.raises(BackendUnavailable, match="did not answer ALMotion.getRobotPosition"
-                                       "|stopped answering|getRobotPosition failed on the robot .*Session closed"):
+                                       "|stopped answering|getRobotPosition failed on the robot .*"
+                                       "(Session closed|Socket is not connected)"):
                         backend.get_robot_position()
                 health = backend.health()
                 assert health.status == "disconnected" and "stopped answering" in health.reason
