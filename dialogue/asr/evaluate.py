@@ -116,7 +116,8 @@ class Transcripts:
     def __init__(self, path: Path | None, rec: Recognizer) -> None:
         import hashlib
         self.path = path
-        settings = json.dumps({"engine": rec.engine_name, "config": rec.config}, sort_keys=True, default=str)
+        config = {k: v for k, v in rec.config.items() if k != "unsure"}     # the ask rule: not heard
+        settings = json.dumps({"engine": rec.engine_name, "config": config}, sort_keys=True, default=str)
         self.tag = hashlib.sha256(settings.encode()).hexdigest()[:12]
         self.rows: dict[str, dict[str, Any]] = {}
         if path is not None and path.exists():
@@ -128,7 +129,7 @@ class Transcripts:
         key = f"{self.tag}/{key}"
         if key not in self.rows:
             res = _timed(rec, wav)
-            self.rows[key] = {"key": key, **{k: res[k] for k in ("text", "confidence", "ms", "cpu_ms", "path")},
+            self.rows[key] = {"key": key, **{k: res[k] for k in ("text", "confidence", "ms", "cpu_ms", "path", "alternatives")},
                               **({"first": res["first"]} if res.get("first") else {})}
             if self.path is not None:
                 with self.path.open("a", encoding="utf-8") as fh:
@@ -154,7 +155,7 @@ def _transcribe(rec: Recognizer, wav: Path, key: str) -> dict[str, Any]:
 
 
 def _recognise(rec: Recognizer, out: Path, split: str, cond: str, n: int) -> dict[str, list]:
-    runs: dict[str, list] = {"items": [], "hyps": [], "ms": [], "cpu_ms": [], "conf": [], "false_stops": []}
+    runs: dict[str, list] = {"items": [], "hyps": [], "ms": [], "cpu_ms": [], "conf": [], "first": [], "false_stops": []}
     for it in _every(list(load_manifest(out, split)), n):
         res = _transcribe(rec, out / split / cond / f"{it['id']}.wav", f"{split}/{cond}/{it['id']}/{it['text']}")
         runs["items"].append(it)
@@ -162,6 +163,7 @@ def _recognise(rec: Recognizer, out: Path, split: str, cond: str, n: int) -> dic
         runs["ms"].append(res["ms"])
         runs["cpu_ms"].append(res.get("cpu_ms", float("nan")))
         runs["conf"].append(res["confidence"])
+        runs["first"].append(res.get("first"))
         if it["act"] != "AbortRobot" and rec.is_stop_text(res["text"]):
             runs["false_stops"].append((it["text"], res["text"]))
     return runs
@@ -183,7 +185,9 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
         e, w = wer_counts(it["text"], h)
         edits, words = edits + e, words + w
     joint = [rec.joint_confidence(c, score.confidence(h)) for c, h in zip(runs["conf"], hyps)]
-    speech = _accuracies(items, hyps, score, [c >= rec.min_confidence for c in joint])
+    firsts = runs.get("first") or [None] * len(items)
+    asked = [rec.ask_rule.ask(c, score(h)[0], h, f) for c, h, f in zip(joint, hyps, firsts)]
+    speech = _accuracies(items, hyps, score, [not a for a in asked])
     text = _accuracies(items, [it["text"] for it in items], score)
     alone = {}
     if rec.config.get("compare_min_confidence") is not None:     # --compare-confidence
@@ -195,7 +199,8 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
             "wer": round(100.0 * edits / max(1, words), 1),
             **{f"{k}_speech": round(v, 1) for k, v in speech.items()},
             **{f"{k}_text": round(v, 1) for k, v in text.items()},
-            "ask_repeat": round(100.0 * sum(c < rec.min_confidence for c in joint) / max(1, len(items)), 1),
+            "ask_repeat": round(100.0 * sum(asked) / max(1, len(items)), 1),
+            "ask_joint": round(100.0 * sum(c < rec.min_confidence for c in joint) / max(1, len(items)), 1),
             **alone, **stop, "false_stops": len(false_stops), "false_stop_examples": false_stops[:5],
             "ms_p50": round(float(np.percentile(runs["ms"], 50)), 0) if items else 0,
             "ms_p95": round(float(np.percentile(runs["ms"], 95)), 0) if items else 0,
@@ -258,7 +263,7 @@ def _row(r: dict[str, Any]) -> str:
     return (f"{r['engine']:14s} {r['condition']:9s} {r['split']:8s} n={r['n']:4d}  WER {r['wer']:5.1f}  "
             f"act {r['act_speech']:5.1f} (text {r['act_text']:5.1f})  slot {r['slot_speech']:5.1f} "
             f"({r['slot_text']:5.1f})  polite {r['politeness_speech']:5.1f} ({r['politeness_text']:5.1f})  "
-            f"ask {r['ask_repeat']:4.1f}  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f})  "
+            f"ask {r['ask_repeat']:4.1f} (joint alone {r.get('ask_joint', 0):4.1f})  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f})  "
             + (f"[asr alone: ask {r['ask_asr_alone']:4.1f} wrong {r['wrong_asr_alone']:4.1f}]  " if "ask_asr_alone" in r else "")
             + f"{stop}false stops {r['false_stops']}  "
             f"ms p50 {r['ms_p50']:.0f} p95 {r['ms_p95']:.0f}  cpu ms p50 {r.get('cpu_ms_p50', 0):.0f} p95 {r.get('cpu_ms_p95', 0):.0f}")

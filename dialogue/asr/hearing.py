@@ -7,7 +7,8 @@ the robot's microphone, the web page's push-to-talk):
 3. the robot must not hear itself: audio heard while the robot was speaking is only checked for
    "stop", and a transcript that repeats the robot's recent words is dropped;
 4. unsure (the recogniser's confidence × the NLU's on the transcript below `min_confidence`)
-   -> the robot asks the visitor to repeat;
+   -> the robot asks the visitor to repeat, unless the second opinion agreed on an act that only
+   makes the robot talk or stop (dialogue/asr/unsure.py);
 5. otherwise an ordinary turn whose record says `"input": "heard"` with the recogniser's account.
 """
 from __future__ import annotations
@@ -112,15 +113,21 @@ class Hearing:
     def _unsure(self, heard: dict[str, Any], text: str,
                 confidence: float) -> tuple[bool, dict[str, Any] | None]:
         """Below `min_confidence` by the joint confidence (recogniser × the session's NLU,
-        data/asr.yaml), which goes into the heard record beside the recogniser's own; also the
+        data/asr.yaml) and not settled by the ask rule (dialogue/asr/unsure.py); the joint
+        confidence and the rule's reason go into the heard record; also the
         NLU result it used (None when the NLU was not asked), for the turn to reuse."""
         understood = nlu_conf = None
         if self.rec.nlu_weight > 0 and callable(getattr(self.session, "nlu", None)):
             understood = self._understand(str(text).strip())
             nlu_conf = (understood or {}).get("confidence")
             heard["nlu_confidence"] = nlu_conf
-        heard["joint_confidence"] = self.rec.joint_confidence(confidence, nlu_conf)
-        return heard["joint_confidence"] < self.rec.min_confidence, understood
+        heard["joint_confidence"] = joint = self.rec.joint_confidence(confidence, nlu_conf)
+        why = self.rec.ask_rule.why(joint, (understood or {}).get("act"), text, heard.get("first"))
+        if why:
+            heard["asked_because"] = why
+        elif joint < self.rec.min_confidence:   # unsure, but two recognisers agree on a harmless act
+            heard["acted_unsure"] = True
+        return why is not None, understood
 
     @staticmethod
     def _timed(heard: dict[str, Any], speech_end: float) -> dict[str, Any]:

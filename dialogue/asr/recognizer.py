@@ -16,6 +16,7 @@ import yaml
 
 from dialogue.asr.audio import RATE, rms_dbfs
 from dialogue.asr.engines import ENGINES, Engine, Hypothesis, words_only
+from dialogue.asr.unsure import AskRule
 
 DATA = Path(__file__).resolve().parents[2] / "data"
 CONFIG = DATA / "asr.yaml"
@@ -116,6 +117,7 @@ class Recognizer:
         self.bare_stop = bool(self.quick.get("bare_check", True))
         self.bare_max_words = int(self.quick.get("bare_check_max_words", 0))
         self.min_confidence = float(self.config.get("min_confidence", 0.45))
+        self.ask_rule = AskRule.from_config(self.config)
         self.nlu_weight = float(self.config.get("nlu_confidence_weight", 0.0))
         self.max_audio_s = float(self.config.get("max_audio_s", 30))
         self.second, self.second_below = self._second_opinion(options)

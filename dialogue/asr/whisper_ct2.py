@@ -72,8 +72,7 @@ class CT2WhisperEngine(Engine):
         tok = Tokenizer(tokenizers.Tokenizer.from_file(f"{path}/tokenizer.json"), model.is_multilingual,
                         task="transcribe", language="en")
         prompt = (list(tok.sot_sequence) if model.is_multilingual else [tok.sot]) + [tok.no_timestamps]
-        from dialogue.asr.prompt import scenario_prompt     # {departments}: data/locations.yaml
-        context = scenario_prompt(str(self.options.get("prompt") or "")).strip()
+        context = str(self.options.get("prompt") or "").strip()
         # whisper's "previous text" slot: the full pass reads the scenario's words as if they had
         # just been said (the quick stop pass keeps the bare prompt: it must not hear them)
         domain = [tok.sot_prev, *tok.encode(" " + context), *prompt] if context else prompt

@@ -1,0 +1,59 @@
+"""Unsure means ask, round 8 (dialogue/asr/unsure.py, data/asr.yaml `unsure`): an unsure reading is
+acted on only when the second recogniser made the same act of the clip and that act only makes the
+robot talk or stop; commands, accept / reject, and an out-of-scope reading that may be a misheard
+request are still asked again. Driven through the real session, NLU and flow."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from dialogue.asr.hearing import Hearing
+from dialogue.asr.recognizer import Recognizer, load_config
+from dialogue.asr.unsure import AskRule
+
+
+@pytest.fixture(scope="module")
+def hearing():
+    from dialogue.session import Session
+    session = Session(None, seed=0)
+    yield Hearing(session, Recognizer(config=load_config()))
+    session.close()
+
+
+def _heard(hearing: Hearing, text: str, confidence: float, agreed_act: str | None) -> dict:
+    """A transcript as the recogniser returns it after a second opinion (`first`: tiny.en's)."""
+    first = None if agreed_act is None else {"text": text, "confidence": confidence,
+                                             "act": agreed_act, "agreed": True}
+    res = {"text": text, "confidence": confidence, "alternatives": [], "ms": 0.0, "path": "second",
+           **({"first": first} if first else {})}
+    return hearing.hear(np.zeros(0, np.int16), "file", recognised=res)
+
+
+def test_an_unsure_reading_both_recognisers_agree_on_is_answered_when_harmless(hearing):
+    thanks = _heard(hearing, "okay thank you", 0.1, "Thanking")
+    assert thanks["act"] == "Thanking" and thanks["system_acts"] != ["AskRepeat"]
+    assert thanks["heard"]["joint_confidence"] < 0.25 and thanks["heard"]["acted_unsure"] is True
+    chat = _heard(hearing, "whats your favorite color", 0.1, "OutOfScope")
+    assert chat["act"] == "OutOfScope" and chat["system_acts"] != ["AskRepeat"]
+
+
+def test_commands_disagreement_and_request_like_out_of_scope_are_still_asked(hearing):
+    go = _heard(hearing, "could you take me to the shop", 0.1, "TakeToPlace")
+    assert go["system_acts"] == ["AskRepeat"] and go["act"] is None
+    assert "TakeToPlace is acted on only when sure" in go["heard"]["asked_because"]
+    alone = _heard(hearing, "okay thank you", 0.1, None)        # no second opinion agreed
+    assert alone["system_acts"] == ["AskRepeat"] and "no second recogniser" in alone["heard"]["asked_because"]
+    for text in ("from can you like this lift", "is the clinic a real hospital"):
+        maybe = _heard(hearing, text, 0.1, "OutOfScope")
+        assert maybe["system_acts"] == ["AskRepeat"], text
+        assert "misheard request" in maybe["heard"]["asked_because"], text
+    sure = _heard(hearing, "could you take me to the shop", 0.95, None)
+    assert sure["act"] == "TakeToPlace" and "asked_because" not in sure["heard"]
+
+
+def test_a_bad_unsure_setting_is_refused_naming_it():
+    with pytest.raises(ValueError, match=r"^unsure: expected a mapping"):
+        AskRule.from_config({"unsure": ["Thanking"]})
+    with pytest.raises(ValueError, match=r"unsure.acts and unsure.request_words: expected lists"):
+        AskRule.from_config({"unsure": {"acts": "Thanking"}})
+    assert AskRule.from_config({"min_confidence": 0.3}).acts == frozenset()     # off: always ask
