@@ -127,3 +127,20 @@ def test_the_bare_beam_is_skipped_for_a_prompted_transcript_longer_than_a_stop(r
     seen.clear()
     eng.transcribe(pcm, stop_check=lambda t: bool(seen.append(t)), bare_max_words=0)     # 0: always
     assert len(seen) == 2
+
+
+@needs_espeak
+def test_a_short_clip_heard_as_start_or_top_is_a_stop_a_long_one_is_not(rec):
+    """`stop.quick.like_words`: babble masks the /s/ or the vowel of "stop" ("lets start", "on top
+    of mine"); a clip short enough for the quick pass heard with one of them in at most four words
+    is acted on as a stop (what it was heard as stays first in `alternatives`); a longer request
+    with "start" in it is not."""
+    from dialogue.asr.spoken import espeak
+    short = rec.transcribe(espeak("let's start", "en-gb", 190, 50))
+    assert short["text"] == "stop" and short["path"] == "stop-like", short
+    assert "start" in short["alternatives"][0] and rec.is_stop_text(short["text"])
+    long = rec.transcribe(espeak("could we start with the tourism department", "en-us", 160, 50))
+    assert long["path"] == "full" and "start" in long["text"] and not rec.is_stop_text(long["text"])
+    plain = Recognizer(config={**rec.config, "stop": {**rec.config["stop"],
+                                                     "quick": {**rec.quick, "like_words": []}}})
+    assert plain.stop_like == set() and not plain._stop_like("lets start", np.zeros(RATE, np.int16))

@@ -57,3 +57,25 @@ def test_a_bad_unsure_setting_is_refused_naming_it():
     with pytest.raises(ValueError, match=r"unsure.acts and unsure.request_words: expected lists"):
         AskRule.from_config({"unsure": {"acts": "Thanking"}})
     assert AskRule.from_config({"min_confidence": 0.3}).acts == frozenset()     # off: always ask
+
+
+def test_the_nbest_hypothesis_the_nlu_is_surest_of_replaces_an_unsure_reading(hearing):
+    """data/asr.yaml `nbest` with the real NLU: only a reading the NLU is unsure of is replaced,
+    and only by a hypothesis it is surer of by the margin; the record keeps what was heard first."""
+    from dialogue.nlu import understand
+    rule = hearing.rec.nbest
+    assert rule.below > 0 and rule.margin > 0
+    best, alt = "could you please give me an overview of the department", \
+        "could you please give me an overview of the departments"
+    c_best, c_alt = understand(best)["confidence"], understand(alt)["confidence"]
+    assert c_best < rule.below and c_alt >= c_best + rule.margin, (c_best, c_alt)   # this NLU's view
+    res = {"text": best, "confidence": 0.9, "alternatives": [alt, "zork blat"], "ms": 0.0, "path": "full"}
+    record = hearing.hear(np.zeros(0, np.int16), "file", recognised=res)
+    assert record["heard"]["text"] == alt and record["heard"]["nbest_from"] == best
+    assert record["act"] == understand(alt)["act"]
+    sure = "could you take me to the shop"
+    assert understand(sure)["confidence"] >= rule.below
+    assert rule.choose(sure, [alt], lambda t: understand(t)) == (sure, understand(sure))
+    assert rule.choose(best, ["zork blat quux"], lambda t: understand(t))[0] == best   # nothing surer
+    with pytest.raises(ValueError, match=r"^nbest: `below`"):
+        type(rule).from_config({"nbest": {"below": "half"}})

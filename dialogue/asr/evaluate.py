@@ -116,7 +116,7 @@ class Transcripts:
     def __init__(self, path: Path | None, rec: Recognizer) -> None:
         import hashlib
         self.path = path
-        config = {k: v for k, v in rec.config.items() if k != "unsure"}     # the ask rule: not heard
+        config = {k: v for k, v in rec.config.items() if k not in ("unsure", "nbest")}     # not heard: read after
         settings = json.dumps({"engine": rec.engine_name, "config": config}, sort_keys=True, default=str)
         self.tag = hashlib.sha256(settings.encode()).hexdigest()[:12]
         self.rows: dict[str, dict[str, Any]] = {}
@@ -155,7 +155,7 @@ def _transcribe(rec: Recognizer, wav: Path, key: str) -> dict[str, Any]:
 
 
 def _recognise(rec: Recognizer, out: Path, split: str, cond: str, n: int) -> dict[str, list]:
-    runs: dict[str, list] = {"items": [], "hyps": [], "ms": [], "cpu_ms": [], "conf": [], "first": [], "false_stops": []}
+    runs: dict[str, list] = {"items": [], "hyps": [], "ms": [], "cpu_ms": [], "conf": [], "first": [], "alts": [], "false_stops": []}
     for it in _every(list(load_manifest(out, split)), n):
         res = _transcribe(rec, out / split / cond / f"{it['id']}.wav", f"{split}/{cond}/{it['id']}/{it['text']}")
         runs["items"].append(it)
@@ -164,6 +164,7 @@ def _recognise(rec: Recognizer, out: Path, split: str, cond: str, n: int) -> dic
         runs["cpu_ms"].append(res.get("cpu_ms", float("nan")))
         runs["conf"].append(res["confidence"])
         runs["first"].append(res.get("first"))
+        runs["alts"].append(res.get("alternatives") or [])
         if it["act"] != "AbortRobot" and rec.is_stop_text(res["text"]):
             runs["false_stops"].append((it["text"], res["text"]))
     return runs
@@ -179,7 +180,9 @@ def _merge(parts: Any) -> dict[str, list]:
 
 def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], score: Scorer,
              stop: dict[str, Any], false_stops: list) -> dict[str, Any]:
-    items, hyps = runs["items"], runs["hyps"]
+    items = runs["items"]
+    hyps = [h if rec.is_stop_text(h) or not h else rec.nbest.choose(h, alts or [], score.judge)[0]
+            for h, alts in zip(runs["hyps"], runs.get("alts") or [[]] * len(items))]
     edits = words = 0
     for it, h in zip(items, hyps):
         e, w = wer_counts(it["text"], h)
@@ -211,7 +214,7 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
 def stop_rate(rec: Recognizer, out: Path, cond: str, score: Scorer, sample: int = 0) -> dict[str, Any]:
     """Share of "stop" renderings acted on as a stop (a short transcript with a stop word, or the
     NLU saying AbortRobot), how many went by the quick path, and their recognition time."""
-    hits = quick = bare = 0
+    hits = quick = bare = like = 0
     ms = []
     manifest = _every(list(load_manifest(out, "stop")), sample)
     for it in manifest:
@@ -219,9 +222,10 @@ def stop_rate(rec: Recognizer, out: Path, cond: str, score: Scorer, sample: int 
         ms.append(res["ms"])
         quick += res.get("path") == "quick"
         bare += res.get("path") == "bare"
+        like += res.get("path") == "stop-like"
         hits += rec.is_stop_text(res["text"]) or score(res["text"])[0] == "AbortRobot"
     return {"stop": round(100.0 * hits / max(1, len(manifest)), 1), "stop_n": len(manifest),
-            "stop_quick": round(100.0 * quick / max(1, len(manifest)), 1), "stop_bare": bare,
+            "stop_quick": round(100.0 * quick / max(1, len(manifest)), 1), "stop_bare": bare, "stop_like": like,
             "stop_ms_p95": round(float(np.percentile(ms, 95)), 0) if ms else 0}
 
 
@@ -258,7 +262,7 @@ def rendered_set(path: Path, root: Path, voices: tuple[str, ...], variants: int,
 
 
 def _row(r: dict[str, Any]) -> str:
-    stop = (f"stop {r['stop']:5.1f} of {r['stop_n']} (quick {r.get('stop_quick', 0):5.1f}, bare {r.get('stop_bare', 0)})  "
+    stop = (f"stop {r['stop']:5.1f} of {r['stop_n']} (quick {r.get('stop_quick', 0):5.1f}, bare {r.get('stop_bare', 0)}, stop-like {r.get('stop_like', 0)})  "
             if r["split"] == "all" else "")
     return (f"{r['engine']:14s} {r['condition']:9s} {r['split']:8s} n={r['n']:4d}  WER {r['wer']:5.1f}  "
             f"act {r['act_speech']:5.1f} (text {r['act_text']:5.1f})  slot {r['slot_speech']:5.1f} "

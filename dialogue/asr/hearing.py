@@ -56,7 +56,7 @@ class Hearing:
         opinion's judge and the ask-again rule read the same result, and the turn reuses it."""
         if text not in self._understood:
             nlu = getattr(self.session, "nlu", None)
-            if len(self._understood) >= 4:
+            if len(self._understood) >= 16:       # the n-best choice reads up to 11
                 self._understood.pop(next(iter(self._understood)))
             self._understood[text] = nlu(text) if callable(nlu) else None
         return self._understood[text]
@@ -101,6 +101,7 @@ class Hearing:
         elif self._is_own_voice(text):
             record = self._ignored(heard, "the robot's own words", speech_end)
         else:
+            text = self._choose(heard, text, res["alternatives"])
             unsure, understood = self._unsure(heard, text, res["confidence"])
             if unsure:
                 record = self.session.ask_repeat(self._timed(heard, speech_end))
@@ -109,6 +110,17 @@ class Hearing:
         heard["end_to_done_ms"] = round((time.monotonic() - speech_end) * 1000.0, 1)
         self._understood.clear()        # the NLU may read the dialogue's state: per utterance only
         return record
+
+    def _choose(self, heard: dict[str, Any], text: str, alternatives: list[str]) -> str:
+        """The n-best hypothesis the session's NLU is surest of, when it is unsure of the best
+        (data/asr.yaml `nbest`, dialogue/asr/nbest.py); the recogniser's best is kept in the
+        record as `nbest_from`."""
+        if self._judge(text) is None:
+            return text
+        chosen, _ = self.rec.nbest.choose(text, list(alternatives or []), self._judge)
+        if chosen != text:
+            heard["nbest_from"], heard["text"] = text, chosen
+        return chosen
 
     def _unsure(self, heard: dict[str, Any], text: str,
                 confidence: float) -> tuple[bool, dict[str, Any] | None]:

@@ -16,6 +16,7 @@ import yaml
 
 from dialogue.asr.audio import RATE, rms_dbfs
 from dialogue.asr.engines import ENGINES, Engine, Hypothesis, words_only
+from dialogue.asr.nbest import NBestChoice
 from dialogue.asr.unsure import AskRule
 
 DATA = Path(__file__).resolve().parents[2] / "data"
@@ -116,8 +117,10 @@ class Recognizer:
         self.quick = dict((self.config.get("stop") or {}).get("quick") or {})
         self.bare_stop = bool(self.quick.get("bare_check", True))
         self.bare_max_words = int(self.quick.get("bare_check_max_words", 0))
+        self.stop_like = set(map(str, self.quick.get("like_words") or []))
         self.min_confidence = float(self.config.get("min_confidence", 0.45))
         self.ask_rule = AskRule.from_config(self.config)
+        self.nbest = NBestChoice.from_config(self.config)
         self.nlu_weight = float(self.config.get("nlu_confidence_weight", 0.0))
         self.max_audio_s = float(self.config.get("max_audio_s", 30))
         self.second, self.second_below = self._second_opinion(options)
@@ -173,7 +176,8 @@ class Recognizer:
         text = self.corrector(hyp.text) if hyp.text else ""
         first = None
         understood = judge(text) if judge is not None and path == "full" and text else None
-        if path == "full" and judge is not None and self._needs_second(text, hyp.confidence, understood):
+        if path == "full" and judge is not None and not self._stop_like(text, pcm) and \
+                self._needs_second(text, hyp.confidence, understood):
             joint = self.joint_confidence(hyp.confidence, (understood or {}).get("confidence"))
             first = {"text": text, "confidence": hyp.confidence, "act": (understood or {}).get("act")}
             hyp = self._second(pcm, hyp)
@@ -184,13 +188,24 @@ class Recognizer:
                 first["agreed"] = self._agreed(first, judge(text) if text else None)
                 if not first["agreed"]:     # the two disagree on what the visitor wants: stay as unsure
                     hyp.confidence = min(hyp.confidence, joint)     # joint <= this x the NLU's: below
-        alternatives: list[str] = []
+        heard_as = None
+        if path in ("full", "second") and self._stop_like(text, pcm):
+            heard_as, text, path = text, "stop", "stop-like"
+        alternatives: list[str] = [heard_as] if heard_as else []
         for a in map(self.corrector, hyp.alternatives):    # corrected variants may coincide
             if a and a != text and a not in alternatives:
                 alternatives.append(a)
         return {"text": text, "confidence": hyp.confidence, "alternatives": alternatives,
                 "ms": round((time.perf_counter() - t0) * 1000.0, 1), "path": path,
                 "stages_ms": {**quick_stages, **hyp.stages_ms}, **({"first": first} if first else {})}
+
+    def _stop_like(self, text: str, pcm: np.ndarray) -> bool:
+        """`stop.quick.like_words`: a clip short enough for the quick stop pass whose transcript
+        is at most four words with one of these ("lets start", "on top of mine") is a stop whose
+        /s/ or vowel the noise masked (the prompt pulls it towards a request): acted on as one."""
+        words = words_only(text).split()
+        return bool(self.stop_like) and 0 < len(words) <= 4 and bool(set(words) & self.stop_like) and \
+            len(pcm) <= float(self.quick.get("max_audio_s", 1.6)) * RATE
 
     def _needs_second(self, text: str, confidence: float, understood: dict[str, Any] | None) -> bool:
         """A second opinion for a transcript the session would ask again about (never for a
