@@ -44,7 +44,7 @@ engines:
 min_confidence: 0.25
 nlu_confidence_weight: 1.0      # 0 = the recogniser's confidence alone
 # ... but an unsure reading is acted on when the second opinion (below) made the same act of its
-# transcript and the act only makes the robot talk or stop (dialogue/asr/unsure.py): on clean dev 21
+# transcript and the act only makes the robot talk or stop (dialogue/asr/unsure.py): on clean dev 22
 # of the 28 asked-again utterances had been understood right (round 8, docs/speech.md). Navigation
 # and motion commands, Accept and Reject are never acted on unsure; an out-of-scope reading only
 # when it names no department and has no navigation cue (the NLU policy's) nor one of request_words.
@@ -91,7 +91,7 @@ stop:
     bare_check_max_words: 3
     # ... and such a clip whose final transcript has at most four words with one of these is a stop:
     # babble masks the /s/ or the vowel of "stop" ("lets start", "start", "on top of mine"). Babble 20 dB
-    # dev: stop 60 -> 64 of 66; no short non-stop dev clip (36 clean + 36 babble) was heard with one
+    # dev: stop 60 -> 65 of 66; no short non-stop dev clip (36 clean + 36 babble) was heard with one
     # of them (round 8, docs/speech.md; chosen on the stop set itself: optimistic)
     like_words: [start, top]
   enabled: false
