@@ -46,10 +46,11 @@ nlu_confidence_weight: 1.0      # 0 = the recogniser's confidence alone
 # ... but an unsure reading is acted on when the second opinion (below) made the same act of its
 # transcript and the act only makes the robot talk or stop (dialogue/asr/unsure.py): on clean dev 22
 # of the 28 asked-again utterances had been understood right (round 8, docs/speech.md). Navigation
-# and motion commands, Accept and Reject are never acted on unsure; an out-of-scope reading only
-# when it names no department and has no navigation cue (the NLU policy's) nor one of request_words.
+# and motion commands, Accept and Reject are never acted on unsure. OutOfScope may be added to acts
+# (then only a reading that names no department and has no navigation cue nor one of request_words):
+# dev clean asked 13.9 -> 11.4 %, but babble 20 dB dev 1 wrong reply more (3.6 -> 4.2 / 100), so off.
 unsure:
-  acts: [AbortRobot, Greeting, Thanking, Goodbye, ListPlaces, OutOfScope]
+  acts: [AbortRobot, Greeting, Thanking, Goodbye, ListPlaces]
   request_words: [can you, could you, would you, will you, can i, could i, may i, please, help me, tell me]
 # the n-best list joined with the NLU (dialogue/asr/nbest.py): when the NLU's confidence in the best
 # transcript is below `below`, the hypothesis it is surest of (the recogniser's alternatives, at most

@@ -1,7 +1,7 @@
 """Unsure means ask, round 8 (dialogue/asr/unsure.py, data/asr.yaml `unsure`): an unsure reading is
 acted on only when the second recogniser made the same act of the clip and that act only makes the
-robot talk or stop; commands, accept / reject, and an out-of-scope reading that may be a misheard
-request are still asked again. Driven through the real session, NLU and flow."""
+robot talk or stop; commands, accept / reject (and, where OutOfScope is added to the acts, an
+out-of-scope reading that may be a misheard request) are still asked again. Driven through the real session, NLU and flow."""
 from __future__ import annotations
 
 import numpy as np
@@ -33,20 +33,28 @@ def test_an_unsure_reading_both_recognisers_agree_on_is_answered_when_harmless(h
     thanks = _heard(hearing, "okay thank you", 0.1, "Thanking")
     assert thanks["act"] == "Thanking" and thanks["system_acts"] != ["AskRepeat"]
     assert thanks["heard"]["joint_confidence"] < 0.25 and thanks["heard"]["acted_unsure"] is True
-    chat = _heard(hearing, "whats your favorite color", 0.1, "OutOfScope")
+    chat = _heard(hearing, "whats your favorite color", 0.1, "OutOfScope")   # shipped: OutOfScope is asked
+    assert chat["system_acts"] == ["AskRepeat"] and "OutOfScope is acted on only when sure" in chat["heard"]["asked_because"]
+
+
+def test_out_of_scope_in_the_acts_is_answered_unless_it_may_be_a_misheard_request(hearing):
+    config = load_config()
+    config["unsure"] = {**config["unsure"], "acts": [*config["unsure"]["acts"], "OutOfScope"]}
+    with_oos = Hearing(hearing.session, Recognizer(config=config))
+    chat = _heard(with_oos, "whats your favorite color", 0.1, "OutOfScope")
     assert chat["act"] == "OutOfScope" and chat["system_acts"] != ["AskRepeat"]
+    for text in ("from can you like this lift", "is the clinic a real hospital"):
+        maybe = _heard(with_oos, text, 0.1, "OutOfScope")
+        assert maybe["system_acts"] == ["AskRepeat"], text
+        assert "misheard request" in maybe["heard"]["asked_because"], text
 
 
-def test_commands_disagreement_and_request_like_out_of_scope_are_still_asked(hearing):
+def test_commands_and_readings_no_second_recogniser_agreed_on_are_still_asked(hearing):
     go = _heard(hearing, "could you take me to the shop", 0.1, "TakeToPlace")
     assert go["system_acts"] == ["AskRepeat"] and go["act"] is None
     assert "TakeToPlace is acted on only when sure" in go["heard"]["asked_because"]
     alone = _heard(hearing, "okay thank you", 0.1, None)        # no second opinion agreed
     assert alone["system_acts"] == ["AskRepeat"] and "no second recogniser" in alone["heard"]["asked_because"]
-    for text in ("from can you like this lift", "is the clinic a real hospital"):
-        maybe = _heard(hearing, text, 0.1, "OutOfScope")
-        assert maybe["system_acts"] == ["AskRepeat"], text
-        assert "misheard request" in maybe["heard"]["asked_because"], text
     sure = _heard(hearing, "could you take me to the shop", 0.95, None)
     assert sure["act"] == "TakeToPlace" and "asked_because" not in sure["heard"]
 

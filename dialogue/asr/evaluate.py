@@ -22,6 +22,8 @@ from dialogue.asr.recognizer import Recognizer, StopSpotter, load_config
 from dialogue.asr.spoken import CONDITIONS, OUT, VOICES, load_manifest, render, set_items
 
 SPLITS = ("dev", "heldout")
+# a wrong action with one of these acts moves the robot or answers its offer (the rest only talk or stop)
+MOVES = frozenset({"TakeToPlace", "MoveRobot", "TurnRobot", "Accept", "Reject"})
 
 
 def wer_counts(ref: str, hyp: str) -> tuple[int, int]:
@@ -74,16 +76,20 @@ def _accuracies(items: list[dict[str, Any]], texts: list[str], score: Callable,
     for i, (it, text) in enumerate(zip(items, texts)):
         a, s, p = score(text)
         act += a == it["act"]
-        right = a == it["act"] and all(s.get(k) == v for k, v in it["slots"].items())
+        right = _right(it, (a, s, p))
         wrong += (acted is None or acted[i]) and not right
         if it["slots"]:
             n_slot += 1
-            slot += a == it["act"] and all(s.get(k) == v for k, v in it["slots"].items())
+            slot += right
         if it["politeness"] is not None:
             n_pol += 1
             pol += p == it["politeness"]
     return {"act": 100.0 * act / max(1, len(items)), "slot": 100.0 * slot / max(1, n_slot),
             "politeness": 100.0 * pol / max(1, n_pol), "wrong": 100.0 * wrong / max(1, len(items))}
+
+
+def _right(it: dict[str, Any], scored: tuple[str, dict[str, str], int]) -> bool:
+    return scored[0] == it["act"] and all(scored[1].get(k) == v for k, v in it["slots"].items())
 
 
 def _every(items: list, n: int) -> list:
@@ -191,6 +197,8 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
     firsts = runs.get("first") or [None] * len(items)
     asked = [rec.ask_rule.ask(c, score(h)[0], h, f) for c, h, f in zip(joint, hyps, firsts)]
     speech = _accuracies(items, hyps, score, [not a for a in asked])
+    moves = sum(not a and score(h)[0] in MOVES and not _right(it, score(h))
+                for it, h, a in zip(items, hyps, asked))
     text = _accuracies(items, [it["text"] for it in items], score)
     alone = {}
     if rec.config.get("compare_min_confidence") is not None:     # --compare-confidence
@@ -202,6 +210,7 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
             "wer": round(100.0 * edits / max(1, words), 1),
             **{f"{k}_speech": round(v, 1) for k, v in speech.items()},
             **{f"{k}_text": round(v, 1) for k, v in text.items()},
+            "wrong_moves": round(100.0 * moves / max(1, len(items)), 1),
             "ask_repeat": round(100.0 * sum(asked) / max(1, len(items)), 1),
             "ask_joint": round(100.0 * sum(c < rec.min_confidence for c in joint) / max(1, len(items)), 1),
             **alone, **stop, "false_stops": len(false_stops), "false_stop_examples": false_stops[:5],
@@ -267,7 +276,7 @@ def _row(r: dict[str, Any]) -> str:
     return (f"{r['engine']:14s} {r['condition']:9s} {r['split']:8s} n={r['n']:4d}  WER {r['wer']:5.1f}  "
             f"act {r['act_speech']:5.1f} (text {r['act_text']:5.1f})  slot {r['slot_speech']:5.1f} "
             f"({r['slot_text']:5.1f})  polite {r['politeness_speech']:5.1f} ({r['politeness_text']:5.1f})  "
-            f"ask {r['ask_repeat']:4.1f} (joint alone {r.get('ask_joint', 0):4.1f})  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f})  "
+            f"ask {r['ask_repeat']:4.1f} (joint alone {r.get('ask_joint', 0):4.1f})  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f}; moves {r.get('wrong_moves', 0):3.1f})  "
             + (f"[asr alone: ask {r['ask_asr_alone']:4.1f} wrong {r['wrong_asr_alone']:4.1f}]  " if "ask_asr_alone" in r else "")
             + f"{stop}false stops {r['false_stops']}  "
             f"ms p50 {r['ms_p50']:.0f} p95 {r['ms_p95']:.0f}  cpu ms p50 {r.get('cpu_ms_p50', 0):.0f} p95 {r.get('cpu_ms_p95', 0):.0f}")

@@ -9,9 +9,10 @@ no more than asking again:
 * the second opinion (whisper base) heard the clip again and the NLU made the same act of both
   transcripts (two recognisers rarely mishear into the same act), and
 * the act only makes the robot talk or stop (`acts`: a greeting, thanks, a goodbye, the list of
-  places, a stop, "I cannot help with that") — never a navigation or motion command, an accept or
-  a reject, which stay "unsure means ask";
-* an out-of-scope reading is only answered when it does not sound like a misheard request (no
+  places, a stop) — never a navigation or motion command, an accept or a reject, which stay
+  "unsure means ask";
+* where OutOfScope is among `acts` (not shipped: it added a wrong reply on dev in babble), an
+  out-of-scope reading is only answered when it does not sound like a misheard request (no
   department named, no navigation cue of the NLU's policy, none of `request_words` such as
   "can you"): "can you like this lift" may be "can you face left".
 """
