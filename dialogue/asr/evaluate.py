@@ -22,6 +22,8 @@ from dialogue.asr.recognizer import Recognizer, StopSpotter, load_config
 from dialogue.asr.spoken import CONDITIONS, OUT, VOICES, load_manifest, render, set_items
 
 SPLITS = ("dev", "heldout")
+# a wrong action with one of these acts moves the robot or answers its offer (the rest only talk or stop)
+MOVES = frozenset({"TakeToPlace", "MoveRobot", "TurnRobot", "Accept", "Reject"})
 
 
 def wer_counts(ref: str, hyp: str) -> tuple[int, int]:
@@ -74,16 +76,20 @@ def _accuracies(items: list[dict[str, Any]], texts: list[str], score: Callable,
     for i, (it, text) in enumerate(zip(items, texts)):
         a, s, p = score(text)
         act += a == it["act"]
-        right = a == it["act"] and all(s.get(k) == v for k, v in it["slots"].items())
+        right = _right(it, (a, s, p))
         wrong += (acted is None or acted[i]) and not right
         if it["slots"]:
             n_slot += 1
-            slot += a == it["act"] and all(s.get(k) == v for k, v in it["slots"].items())
+            slot += right
         if it["politeness"] is not None:
             n_pol += 1
             pol += p == it["politeness"]
     return {"act": 100.0 * act / max(1, len(items)), "slot": 100.0 * slot / max(1, n_slot),
             "politeness": 100.0 * pol / max(1, n_pol), "wrong": 100.0 * wrong / max(1, len(items))}
+
+
+def _right(it: dict[str, Any], scored: tuple[str, dict[str, str], int]) -> bool:
+    return scored[0] == it["act"] and all(scored[1].get(k) == v for k, v in it["slots"].items())
 
 
 def _every(items: list, n: int) -> list:
@@ -116,7 +122,8 @@ class Transcripts:
     def __init__(self, path: Path | None, rec: Recognizer) -> None:
         import hashlib
         self.path = path
-        settings = json.dumps({"engine": rec.engine_name, "config": rec.config}, sort_keys=True, default=str)
+        config = {k: v for k, v in rec.config.items() if k not in ("unsure", "nbest")}     # not heard: read after
+        settings = json.dumps({"engine": rec.engine_name, "config": config}, sort_keys=True, default=str)
         self.tag = hashlib.sha256(settings.encode()).hexdigest()[:12]
         self.rows: dict[str, dict[str, Any]] = {}
         if path is not None and path.exists():
@@ -128,7 +135,7 @@ class Transcripts:
         key = f"{self.tag}/{key}"
         if key not in self.rows:
             res = _timed(rec, wav)
-            self.rows[key] = {"key": key, **{k: res[k] for k in ("text", "confidence", "ms", "cpu_ms", "path")},
+            self.rows[key] = {"key": key, **{k: res[k] for k in ("text", "confidence", "ms", "cpu_ms", "path", "alternatives")},
                               **({"first": res["first"]} if res.get("first") else {})}
             if self.path is not None:
                 with self.path.open("a", encoding="utf-8") as fh:
@@ -154,7 +161,7 @@ def _transcribe(rec: Recognizer, wav: Path, key: str) -> dict[str, Any]:
 
 
 def _recognise(rec: Recognizer, out: Path, split: str, cond: str, n: int) -> dict[str, list]:
-    runs: dict[str, list] = {"items": [], "hyps": [], "ms": [], "cpu_ms": [], "conf": [], "false_stops": []}
+    runs: dict[str, list] = {"items": [], "hyps": [], "ms": [], "cpu_ms": [], "conf": [], "first": [], "alts": [], "false_stops": []}
     for it in _every(list(load_manifest(out, split)), n):
         res = _transcribe(rec, out / split / cond / f"{it['id']}.wav", f"{split}/{cond}/{it['id']}/{it['text']}")
         runs["items"].append(it)
@@ -162,6 +169,8 @@ def _recognise(rec: Recognizer, out: Path, split: str, cond: str, n: int) -> dic
         runs["ms"].append(res["ms"])
         runs["cpu_ms"].append(res.get("cpu_ms", float("nan")))
         runs["conf"].append(res["confidence"])
+        runs["first"].append(res.get("first"))
+        runs["alts"].append(res.get("alternatives") or [])
         if it["act"] != "AbortRobot" and rec.is_stop_text(res["text"]):
             runs["false_stops"].append((it["text"], res["text"]))
     return runs
@@ -177,13 +186,19 @@ def _merge(parts: Any) -> dict[str, list]:
 
 def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], score: Scorer,
              stop: dict[str, Any], false_stops: list) -> dict[str, Any]:
-    items, hyps = runs["items"], runs["hyps"]
+    items = runs["items"]
+    hyps = [h if rec.is_stop_text(h) or not h else rec.nbest.choose(h, alts or [], score.judge)[0]
+            for h, alts in zip(runs["hyps"], runs.get("alts") or [[]] * len(items))]
     edits = words = 0
     for it, h in zip(items, hyps):
         e, w = wer_counts(it["text"], h)
         edits, words = edits + e, words + w
     joint = [rec.joint_confidence(c, score.confidence(h)) for c, h in zip(runs["conf"], hyps)]
-    speech = _accuracies(items, hyps, score, [c >= rec.min_confidence for c in joint])
+    firsts = runs.get("first") or [None] * len(items)
+    asked = [rec.ask_rule.ask(c, score(h)[0], h, f) for c, h, f in zip(joint, hyps, firsts)]
+    speech = _accuracies(items, hyps, score, [not a for a in asked])
+    moves = sum(not a and score(h)[0] in MOVES and not _right(it, score(h))
+                for it, h, a in zip(items, hyps, asked))
     text = _accuracies(items, [it["text"] for it in items], score)
     alone = {}
     if rec.config.get("compare_min_confidence") is not None:     # --compare-confidence
@@ -195,7 +210,9 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
             "wer": round(100.0 * edits / max(1, words), 1),
             **{f"{k}_speech": round(v, 1) for k, v in speech.items()},
             **{f"{k}_text": round(v, 1) for k, v in text.items()},
-            "ask_repeat": round(100.0 * sum(c < rec.min_confidence for c in joint) / max(1, len(items)), 1),
+            "wrong_moves": round(100.0 * moves / max(1, len(items)), 1),
+            "ask_repeat": round(100.0 * sum(asked) / max(1, len(items)), 1),
+            "ask_joint": round(100.0 * sum(c < rec.min_confidence for c in joint) / max(1, len(items)), 1),
             **alone, **stop, "false_stops": len(false_stops), "false_stop_examples": false_stops[:5],
             "ms_p50": round(float(np.percentile(runs["ms"], 50)), 0) if items else 0,
             "ms_p95": round(float(np.percentile(runs["ms"], 95)), 0) if items else 0,
@@ -206,7 +223,7 @@ def _summary(rec: Recognizer, cond: str, split: str, runs: dict[str, list], scor
 def stop_rate(rec: Recognizer, out: Path, cond: str, score: Scorer, sample: int = 0) -> dict[str, Any]:
     """Share of "stop" renderings acted on as a stop (a short transcript with a stop word, or the
     NLU saying AbortRobot), how many went by the quick path, and their recognition time."""
-    hits = quick = bare = 0
+    hits = quick = bare = like = 0
     ms = []
     manifest = _every(list(load_manifest(out, "stop")), sample)
     for it in manifest:
@@ -214,9 +231,10 @@ def stop_rate(rec: Recognizer, out: Path, cond: str, score: Scorer, sample: int 
         ms.append(res["ms"])
         quick += res.get("path") == "quick"
         bare += res.get("path") == "bare"
+        like += res.get("path") == "stop-like"
         hits += rec.is_stop_text(res["text"]) or score(res["text"])[0] == "AbortRobot"
     return {"stop": round(100.0 * hits / max(1, len(manifest)), 1), "stop_n": len(manifest),
-            "stop_quick": round(100.0 * quick / max(1, len(manifest)), 1), "stop_bare": bare,
+            "stop_quick": round(100.0 * quick / max(1, len(manifest)), 1), "stop_bare": bare, "stop_like": like,
             "stop_ms_p95": round(float(np.percentile(ms, 95)), 0) if ms else 0}
 
 
@@ -253,12 +271,12 @@ def rendered_set(path: Path, root: Path, voices: tuple[str, ...], variants: int,
 
 
 def _row(r: dict[str, Any]) -> str:
-    stop = (f"stop {r['stop']:5.1f} of {r['stop_n']} (quick {r.get('stop_quick', 0):5.1f}, bare {r.get('stop_bare', 0)})  "
+    stop = (f"stop {r['stop']:5.1f} of {r['stop_n']} (quick {r.get('stop_quick', 0):5.1f}, bare {r.get('stop_bare', 0)}, stop-like {r.get('stop_like', 0)})  "
             if r["split"] == "all" else "")
     return (f"{r['engine']:14s} {r['condition']:9s} {r['split']:8s} n={r['n']:4d}  WER {r['wer']:5.1f}  "
             f"act {r['act_speech']:5.1f} (text {r['act_text']:5.1f})  slot {r['slot_speech']:5.1f} "
             f"({r['slot_text']:5.1f})  polite {r['politeness_speech']:5.1f} ({r['politeness_text']:5.1f})  "
-            f"ask {r['ask_repeat']:4.1f}  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f})  "
+            f"ask {r['ask_repeat']:4.1f} (joint alone {r.get('ask_joint', 0):4.1f})  wrong/100 {r['wrong_speech']:4.1f} ({r['wrong_text']:4.1f}; moves {r.get('wrong_moves', 0):3.1f})  "
             + (f"[asr alone: ask {r['ask_asr_alone']:4.1f} wrong {r['wrong_asr_alone']:4.1f}]  " if "ask_asr_alone" in r else "")
             + f"{stop}false stops {r['false_stops']}  "
             f"ms p50 {r['ms_p50']:.0f} p95 {r['ms_p95']:.0f}  cpu ms p50 {r.get('cpu_ms_p50', 0):.0f} p95 {r.get('cpu_ms_p95', 0):.0f}")
