@@ -19,14 +19,27 @@ MAX_TEXTS = 4096
 
 
 def _patch_normalize() -> None:
-    """The lookup parser's `normalize` (a pure FFI string function) through an LRU cache."""
+    """The lookup parser's `normalize` and `tokenize_light` (pure FFI string functions) through
+    LRU caches. `_preprocess_text(text, intent)` tokenises the same text once per intent (only the
+    stop words differ by intent): ~11 FFI tokenisations a fresh turn, ~3 distinct texts."""
     global _normalize_patched
     with _lock:
         if _normalize_patched:
             return
         from snips_nlu.intent_parser import lookup_intent_parser as lip
         lip.normalize = lru_cache(maxsize=50_000)(lip.normalize)
+        lip.tokenize_light = _tuple_cache(lip.tokenize_light)
         _normalize_patched = True
+
+
+def _tuple_cache(tokenize_light: Any) -> Any:
+    """tokenize_light(string, language) memoised; a tuple, so no caller can change a cached value
+    (the lookup parser only iterates and joins it)."""
+    @lru_cache(maxsize=MAX_TEXTS)
+    def cached(string: str, language: str) -> tuple[str, ...]:
+        return tuple(tokenize_light(string, language))
+    cached.uncached = tokenize_light  # type: ignore[attr-defined]
+    return cached
 
 
 def _patch_lookup(parser: Any) -> None:
