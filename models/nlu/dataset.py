@@ -67,10 +67,13 @@ def normalise_chars(text: str) -> str:
     return " ".join(text.split())
 
 
+@lru_cache(maxsize=4096)
 def normalise(text: str) -> str:
     """The text form every model sees: `normalise_chars`, then room and direction words spelt
     right (models/nlu/spelling.py: "retial" -> "retail"). Training keeps its noisy copies' typos
-    (the models stay robust where the speller cannot help); inference corrects them."""
+    (the models stay robust where the speller cannot help); inference corrects them. Memoised
+    (a pure function of the text): one chat turn normalises the same text ~14 times (the phrase
+    table, Snips, the HRNN, politeness's MiniLM form, the policy), docs/speed.md part 7."""
     return correct(normalise_chars(text))
 
 
