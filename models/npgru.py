@@ -44,9 +44,9 @@ class _Dir:
         for t in steps:
             gh = h @ self.w_hh + self.b_hh
             g = gi[t]
-            r = sigmoid(g[:H] + gh[:H])
-            z = sigmoid(g[H:2 * H] + gh[H:2 * H])
-            n = np.tanh(g[2 * H:] + r * gh[2 * H:])
+            rz = sigmoid(g[:2 * H] + gh[:2 * H])  # r and z in one call: the same element-wise arithmetic
+            n = np.tanh(g[2 * H:] + rz[:H] * gh[2 * H:])
+            z = rz[H:]
             h = (1.0 - z) * n + z * h
             out[t] = h
         return out
