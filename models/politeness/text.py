@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import re
 import unicodedata
+from functools import lru_cache
 
 from models.apostrophes import drop_apostrophes
 
@@ -58,7 +59,17 @@ NLU_MAX_CHARS = 1000  # dialogue.nlu.snips_engine.MAX_CHARS (the NLU cuts there 
 def tokenize(text: object) -> list[str]:
     """Lower-case word tokens, apostrophes dropped ("I'd" -> "id", as the NLU texts are written:
     models/apostrophes.py), text-speak spelt out (TEXT_SPEAK); punctuation kept (it carries
-    politeness: '?' vs '!')."""
+    politeness: '?' vs '!'). A str's tokens are memoised: a chat turn tokenises its text five times
+    (the BiGRU's vocabulary, the strategies, their sentences, the head's n-grams, the sentiment)."""
+    return list(_tokens(text)) if isinstance(text, str) else _tokenize(text)
+
+
+@lru_cache(maxsize=4096)
+def _tokens(text: str) -> tuple[str, ...]:
+    return tuple(_tokenize(text))
+
+
+def _tokenize(text: object) -> list[str]:
     out: list[str] = []
     for t in _TOKEN.findall(drop_apostrophes(clean(text).lower())):
         if not t.isascii():
