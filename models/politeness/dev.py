@@ -75,7 +75,8 @@ def out_of_fold(corpus: list[Request], own: list[Labelled], rest: list[Labelled]
 
 def choose(corpus: list[Request], train_ex: list[Labelled], rnn_dop: Callable[[list[str]], np.ndarray] | None,
            seed: int = 13, scales: tuple[float, ...] = EMB_SCALES, progress: bool = True,
-           corpus_dop: Callable[[list[str]], np.ndarray] | None = None) -> Choice:
+           corpus_dop: Callable[[list[str]], np.ndarray] | None = None,
+           corpus_weights: tuple[float, ...] = CORPUS_WEIGHTS) -> Choice:
     own, rest = split(train_ex)
     if not own:
         return Choice(pipeline.EMB_SCALE, pipeline.DEFAULT_RNN_WEIGHT, Thresholds(), 0.0, 0)
@@ -89,7 +90,7 @@ def choose(corpus: list[Request], train_ex: list[Labelled], rnn_dop: Callable[[l
         head = out_of_fold(corpus, own, rest, scale, seed)
         for w in RNN_WEIGHTS if rnn is not None else (0.0,):
             two = w * rnn + (1 - w) * head if w > 0 else head
-            for c in CORPUS_WEIGHTS if cdop is not None else (0.0,):
+            for c in corpus_weights if cdop is not None else (0.0,):
                 d = (1 - c) * two + c * cdop if c > 0 else two
                 t = pipeline.choose_thresholds(d, gold)
                 acc = pipeline.accuracy(d, gold, t)

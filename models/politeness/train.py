@@ -34,6 +34,11 @@ def parse(argv: list[str]) -> argparse.Namespace:
                     "not a model to ship (use with --out)")
     ap.add_argument("--sample", type=int, default=300, help="with --quick: corpus requests and scenario "
                     "examples kept (300); the reproducibility test uses fewer, to run in seconds")
+    ap.add_argument("--corpus-weight", type=float, default=None, help="fix the corpus model's blend weight c "
+                    "instead of choosing it on the dev split; 0: no corpus model (one MiniLM row a turn)")
+    ap.add_argument("--rnn-from", type=Path, default=None, help="reuse the BiGRU and vocabulary of this checkpoint "
+                    "folder instead of training them (it reads no MiniLM: refitting only the head on other vectors, "
+                    "e.g. int8, keeps the BiGRU and so shows the vectors' own effect; docs/speed.md part 7)")
     return ap.parse_args(argv)
 
 
@@ -60,9 +65,14 @@ def main(argv: list[str] | None = None) -> int:
     quick = {"pre": FitConfig(epochs=1), "fine": FitConfig(epochs=1)} if args.quick else {}
     own, nlu_train = dev.split(train_ex)
     # the RNN never sees the dev examples, so its DoPs on them are out-of-sample
-    built = pipeline.build(reqs, nlu_train, seed=args.seed, progress=not args.quiet, **quick)
+    if args.rnn_from:
+        reused = checkpoint.load(args.rnn_from, fast=False)
+        built = pipeline.Built(reused.rnn, None, reused.vocab)
+        print(f"BiGRU and vocabulary reused from {args.rnn_from} (not trained)")
+    else:
+        built = pipeline.build(reqs, nlu_train, seed=args.seed, progress=not args.quiet, **quick)
     cmodel, cinner = None, None
-    if reqs:  # the corpus model (BoW + strategies + MiniLM binary LR, corpus only): a third blend part
+    if reqs and args.corpus_weight != 0:  # the corpus model (BoW + strategies + MiniLM binary LR, corpus only)
         lab = corpus.binary_labels(np.array([r.score for r in reqs]))
         b = [i for i in range(len(reqs)) if lab[i] >= 0]
         bt = [reqs[i].text for i in b]
@@ -72,7 +82,8 @@ def main(argv: list[str] | None = None) -> int:
     scales = (0.0, pipeline.EMB_SCALE) if args.quick else dev.EMB_SCALES
     choice = dev.choose(reqs, train_ex, lambda t: pipeline.dops(built.model, built.vocab, t), seed=args.seed,
                         scales=scales, progress=not args.quiet,
-                        corpus_dop=(lambda t: cmodel.dop(t, embeddings.encode(t))) if cmodel else None)
+                        corpus_dop=(lambda t: cmodel.dop(t, embeddings.encode(t))) if cmodel else None,
+                        corpus_weights=dev.CORPUS_WEIGHTS if args.corpus_weight is None else (args.corpus_weight,))
     thr, weight = choice.thresholds, choice.rnn_weight
     if not choice.corpus_weight:
         cmodel = None  # not part of the scorer: not saved
@@ -89,11 +100,13 @@ def main(argv: list[str] | None = None) -> int:
                   " + MiniLM)) + c * corpus model (BoW + strategies + MiniLM binary LR, 2 P(polite) - 1)"),
         "config": built.model.cfg.__dict__,
         "seed": args.seed,
+        "rnn_from": str(args.rnn_from) if args.rnn_from else None,
         "rnn_weight": weight,
         "head_emb_scale": choice.emb_scale,
         "head_emb_text": pipeline.HEAD_EMB_TEXT,
         "encoder_vectors": encoder.vectors(),
         "corpus_weight": choice.corpus_weight,
+        "corpus_weight_from": "the dev split" if args.corpus_weight is None else "fixed (--corpus-weight)",
         "corpus_model": ({"C": cmodel.params.C, "emb_scale": cmodel.params.emb_scale,
                           "strat_scale": cmodel.params.strat_scale, "inner_cv_accuracy": round(cinner, 4),
                           "trained_on": "the corpus's binary items (top/bottom quartile)"} if cmodel else None),
