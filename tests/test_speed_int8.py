@@ -108,5 +108,8 @@ def test_int8_self_report_and_one_row_a_turn(int8_ok: None) -> None:
     assert out.returncode == 0, out.stderr[-2000:]
     rep = json.loads(out.stdout.strip().splitlines()[-1])
     assert rep["encoder_backend"] == "int8" and rep["onnx_file"] == "ok" and rep["torch_imported"] is False
-    assert rep["nlu"]["encoder"]["vectors"] == "int8" and rep["politeness"]["encoder"]["vectors"] == "int8"
-    assert rep["rows"] == 1  # the NLU and politeness share the turn's one int8 row
+    assert rep["nlu"]["encoder"]["vectors"] == "int8"
+    # the int8 politeness candidate (2026-12-25 round 8: its dev split chose MiniLM scale 0) reads no MiniLM
+    # at all, and its checkpoint still loads on the fast path (it raised UnboundLocalError before the fix)
+    assert rep["politeness"]["path"] == "fast" and rep["politeness"]["encoder"] is None
+    assert rep["rows"] == 1  # the turn's one int8 row is the NLU's

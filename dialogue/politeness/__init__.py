@@ -32,9 +32,9 @@ def get_scorer() -> Predictor:
                 if not hasattr(scorer.rnn, "dop"):  # the torch reference model
                     import torch
                     torch.set_num_threads(min(torch.get_num_threads(), 2))
+                from models import encoder
                 uses_encoder = (scorer.head and scorer.head.emb_scale > 0) or scorer.corpus is not None
                 if uses_encoder:  # load MiniLM now, not in a visitor's first turn
-                    from models import encoder
                     encoder.load(scorer.head.encoder_backend if scorer.head else None)
                     # the NLU starts these vectors at the start of a turn (encoder.prefetch)
                     encoder.register_turn_texts(_turn_texts)
