@@ -101,6 +101,13 @@ def _state(pid: int, tid: str) -> str:
         return f.read().rsplit(")", 1)[1].split()[0]
 
 
+def _catch(into: list[BaseException], fn) -> None:
+    try:
+        fn()
+    except BaseException as exc:  # noqa: BLE001 - the test reads what it was
+        into.append(exc)
+
+
 def test_frozen_robot_counts_as_lost_and_heals_when_it_resumes(tmp_path):
     """SIGSTOP: TCP stays up but nothing answers (a hung NAOqi, a Wi-Fi black hole)."""
     proc = FakeRobotProcess(map_yaml=room_map(tmp_path), start=(-0.5, 0.0, 0.0), time_scale=SCALE)
@@ -114,17 +121,25 @@ def test_frozen_robot_counts_as_lost_and_heals_when_it_resumes(tmp_path):
                 pid = proc.proc.pid
                 wait_until(lambda: all(_state(pid, t) == "T" for t in os.listdir(f"/proc/{pid}/task")),
                            what="the robot process to stop")
+                # a call that waits longer than the link takes to give up: closing the session fails
+                # it with qi's words, which must come out as the backend's one sentence
+                in_flight: list[BaseException] = []
+                waiter = threading.Thread(target=lambda: _catch(in_flight, lambda: backend._call(
+                    "ALMotion", "getRobotPosition", True, timeout=20.0)), daemon=True)
+                waiter.start()
                 # each call gives up after its timeout; the backend's own watcher times out beside
-                # them, so by the third call the link may already be declared lost — and a call still
-                # waiting when the watcher closes the session ends with qi's "Session closed" or, when
-                # the socket goes first, "Socket is not connected" (both seen in clean-clone runs)
+                # them, so by the third call the link may already be declared lost, and a call still
+                # on its way when the session is closed is reported in the backend's words, not qi's
                 for _ in range(3):
                     with pytest.raises(BackendUnavailable, match="did not answer ALMotion.getRobotPosition"
-                                       "|stopped answering|getRobotPosition failed on the robot .*"
-                                       "(Session closed|Socket is not connected)"):
+                                       "|stopped answering") as caught:
                         backend.get_robot_position()
+                    assert "Session closed" not in str(caught.value) and "Socket" not in str(caught.value)
                 health = backend.health()
                 assert health.status == "disconnected" and "stopped answering" in health.reason
+                waiter.join(timeout=15.0)
+                assert [str(e) for e in in_flight] == [f"the robot at {proc.url} stopped answering while "
+                                                       "ALMotion.getRobotPosition was on its way; reconnecting"]
                 with pytest.raises(BackendUnavailable):
                     backend.move_toward(0.2, 0.0, 0.0)
             finally:

@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from server.backends.base import BackendUnavailable
-from server.backends.naoqi.util import BackgroundLoop
+from server.backends.naoqi.util import BackgroundLoop, RobotLost
 
 log = logging.getLogger("server.backends.naoqi")
 
@@ -152,7 +152,7 @@ class RobotClockPart:
         try:
             value, sec, usec = self._call("ALMemory", "getTimestamp", key)
         except BackendUnavailable as exc:
-            if "did not answer" in str(exc):
+            if isinstance(exc, RobotLost):
                 raise
             self._clock_probes = False
             log.info("no ALMemory.getTimestamp (%s): robot stamps mapped by their smallest age", exc)

@@ -20,7 +20,7 @@ from typing import Any
 
 from server.backends.base import BackendHealth, BackendUnavailable
 from server.backends.naoqi.auth import RobotAddress, explain_login_failure, install_login
-from server.backends.naoqi.util import BackgroundLoop, Waitable, close_quietly, explain
+from server.backends.naoqi.util import BackgroundLoop, RobotLost, Waitable, close_quietly, explain
 
 log = logging.getLogger("server.backends.naoqi")
 
@@ -203,16 +203,26 @@ class NaoqiLink:
         try:
             result = future.value(int((timeout or self._call_timeout) * 1000))
         except BackendUnavailable:
-            if future.timed_out:
-                with self._lock:
+            with self._lock:
+                if future.timed_out:
                     self._timeouts += 1
                     if self._timeouts >= MAX_TIMEOUTS:
                         self._timeouts = 0
                         self._on_disconnected(self._generation, f"it stopped answering: {MAX_TIMEOUTS} calls "
                                                                 f"in a row timed out")
+                elif self._status != "ok" or self._generation != future.generation:
+                    # the link was given up while this call was on its way: closing the session
+                    # fails it with qi's words ("Session closed", "Socket is not connected", ...)
+                    raise RobotLost(self._lost_in_flight(future.what)) from None
             raise
         self._timeouts = 0
         return result
+
+    def _lost_in_flight(self, what: str) -> str:
+        """One sentence of ours for a call the given-up link failed (under the lock)."""
+        if self._closing:
+            return f"the backend was shut down while {what} was on its way to the robot at {self.robot_url}"
+        return f"the robot at {self.robot_url} stopped answering while {what} was on its way; reconnecting"
 
     def _has(self, service: str) -> bool:
         with self._lock:
@@ -224,10 +234,12 @@ class NaoqiLink:
             if proxy is None:
                 if self._status == "ok":
                     raise BackendUnavailable(f"the robot at {self.robot_url} has no {service} service")
-                raise BackendUnavailable(self._reason or f"the robot at {self.robot_url} is not connected")
+                raise RobotLost(self._reason or f"the robot at {self.robot_url} is not connected")
             self.call_counts[(threading.current_thread().name, f"{service}.{method}")] += 1
+            generation = self._generation
         try:
-            return Waitable(getattr(proxy, method)(*args, _async=True), f"{service}.{method}", self.robot_url)
+            return Waitable(getattr(proxy, method)(*args, _async=True), f"{service}.{method}", self.robot_url,
+                            generation)
         except (RuntimeError, AttributeError) as exc:
             raise BackendUnavailable(f"{service}.{method} failed on the robot: {exc}") from None
 

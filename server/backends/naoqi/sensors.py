@@ -13,6 +13,7 @@ from server.backends.naoqi.depth import (CAMERA_CHAIN, FRAME_ROBOT, K_DEPTH_CAME
                                          parse_alimage)
 from server.backends.naoqi.clock import LASER_PROBE_KEY
 from server.backends.naoqi.laser import LASER_KEYS, laser_values_to_scan
+from server.backends.naoqi.util import RobotLost
 
 log = logging.getLogger("server.backends.naoqi")
 SUBSCRIBER_NAME = "polinav_depth"
@@ -115,7 +116,7 @@ class SensorsPart:
                     return self._robot_to_local(float(sec) + float(usec) * 1e-6, now, self._laser_clock, "laser",
                                                 requested)
             except BackendUnavailable as exc:
-                if "did not answer" in str(exc) or not self._has("ALMemory"):
+                if isinstance(exc, RobotLost) or not self._has("ALMemory"):
                     raise                          # a lost robot, not a missing method
                 self._laser_timestamps = False     # this NAOqi has no getTimestamp: estimate
                 log.info("no ALMemory.getTimestamp (%s): laser sweeps stamped by polling", exc)

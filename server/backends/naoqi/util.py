@@ -27,12 +27,20 @@ def finite(value: Any, what: str) -> float:
     return f
 
 
-class Waitable:
-    """A qi.Future with the backend's error translation and a Python-side callback."""
+class RobotLost(BackendUnavailable):
+    """A call that failed because the robot is not answering (a timeout, or the link given up
+    while it was on its way), not because the robot lacks the method: callers that fall back
+    when a method is missing must not fall back on this."""
 
-    def __init__(self, future: Any, what: str, url: str) -> None:
-        self._future, self._what, self._url = future, what, url
+
+class Waitable:
+    """A qi.Future with the backend's error translation and a Python-side callback.
+    `generation`: the link's connection the call was sent on (link.py)."""
+
+    def __init__(self, future: Any, what: str, url: str, generation: int = 0) -> None:
+        self._future, self.what, self._url = future, what, url
         self.timed_out = False
+        self.generation = generation
 
     def value(self, timeout_ms: int) -> Any:
         try:
@@ -41,9 +49,9 @@ class Waitable:
             where = f" at {self._url}" if self._url else ""
             if "timeout" in str(exc).lower():
                 self.timed_out = True
-                raise BackendUnavailable(f"the robot{where} did not answer {self._what} within "
+                raise RobotLost(f"the robot{where} did not answer {self.what} within "
                                          f"{timeout_ms / 1000.0:.1f} s") from None
-            raise BackendUnavailable(f"{self._what} failed on the robot{where}: {exc}") from None
+            raise BackendUnavailable(f"{self.what} failed on the robot{where}: {exc}") from None
 
     def done(self) -> bool:
         return bool(self._future.isFinished())
