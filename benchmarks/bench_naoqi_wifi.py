@@ -56,8 +56,12 @@ def drive(scale: float, field: str, timeout_s: float = 120.0) -> dict:
                 clearance = min(clearance, box_clearance(Pose2D(x, y, th), BOX))
             cycles = max(nav.cycles - cycles0, 1)
             calls = Counter({m: n for (thread, m), n in backend.call_counts.items() if thread == "navigator"})
+            robot_s = max(backend.time() - robot0, 1e-9)
+            threads = Counter()
+            for (thread, _m), n in backend.call_counts.items():
+                threads[thread] += n
             x, y, _ = insp.truePosition()
-            return {"status": goal.status, "reason": goal.reason, "clearance": clearance,
+            return {"per_robot_s": {t: n / robot_s for t, n in threads.items()},"status": goal.status, "reason": goal.reason, "clearance": clearance,
                     "final": math.hypot(x - BEYOND[0], y - BEYOND[1]), "cycles": cycles,
                     "per_cycle": sum(calls.values()) / cycles, "by_method": {m: n / cycles for m, n in calls.items()},
                     "rate": cycles / max(backend.time() - robot0, 1e-9), "wall": time.perf_counter() - t0,
@@ -88,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{r['per_cycle']:.1f} round trips/cycle ({top})  {r['rate']:.1f} cycles/robot s  "
               f"{r['wall']:.0f} s wall, {r['cpu']:.1f} s CPU (this process)  load {r['load']:.1f}  {r['reason'] or ''}",
               flush=True)
+        print("    qi calls per robot s by thread: " + ", ".join(
+            f"{t} {n:.1f}" for t, n in sorted(r["per_robot_s"].items(), key=lambda kv: -kv[1])), flush=True)
     ok = sum(r["status"] == "succeeded" and r["clearance"] > 0 for r in results)
     print(f"arrived {ok}/{len(results)}; round trips per cycle median "
           f"{statistics.median(r['per_cycle'] for r in results):.1f}; cycles per robot s median "

@@ -87,10 +87,10 @@ class NaoqiBackend(MotionPart, LedsAndSpeechPart, SensorsPart, SafetyPart, LifeP
         self._refresh_quietly()   # /robot and the first motion command see the condition at once
         self._start_watcher()
         self._start_deadman()
-        self._start_clock_sampler()
+        self._clock_sampler.start()
 
     def shutdown(self) -> None:
-        self._stop_clock_sampler()
+        self._clock_sampler.stop()
         self._stop_watcher()
         self._stop_deadman()
         super().shutdown()

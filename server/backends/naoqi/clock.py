@@ -30,7 +30,8 @@ log = logging.getLogger("server.backends.naoqi")
 
 PROBE_KEY = "polinav/ClockProbe"
 LASER_PROBE_KEY = "polinav/ClockProbeLaser"   # the sample sent with each laser read (sensors.py)
-SAMPLE_PERIOD_S = 0.15   # robot s between two samples of the sampler thread (off the control loop)
+SAMPLE_PERIOD_S = 0.5    # robot s between two samples of the sampler thread: it only keeps the clock's
+                         # rate (every stamp gets a sample of its own); each costs 2 round trips
 RESAMPLE_AFTER_S = 0.0   # robot s: a stamp waits for a sample newer than its data's request (see _robot_to_local)
 
 
@@ -200,12 +201,6 @@ class RobotClockPart:
             t = fallback.local(robot_stamp, asked)
         self._robot_clock.note_age(what, asked - t)
         return t
-
-    def _start_clock_sampler(self) -> None:
-        self._clock_sampler.start()
-
-    def _stop_clock_sampler(self) -> None:
-        self._clock_sampler.stop()
 
     def _sample_for_stamp(self) -> None:
         try:
