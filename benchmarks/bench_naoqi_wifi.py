@@ -9,6 +9,7 @@ Every round trip over the Wi-Fi costs 20-30 robot ms at x2, and the depth frames
 share the one TCP connection, so the calls per cycle decide whether the loop keeps its rate.
 
     python -m benchmarks.bench_naoqi_wifi --runs 3 --scale 2 [--field building|ethernet|ideal]
+    python -m benchmarks.bench_naoqi_wifi --latency 100   # getRobotPosition with and without the stream
 """
 from __future__ import annotations
 
@@ -74,13 +75,75 @@ def drive(scale: float, field: str, timeout_s: float = 120.0) -> dict:
             insp.removeBox(box_id)
 
 
+def latency(scale: float, field: str, own_session: bool, stream: bool, n: int) -> list[float]:
+    """`getRobotPosition` round trips (wall ms) at ~20 Hz robot time, standing in the start hall,
+    while a thread streams the depth camera as the navigator does (or not)."""
+    import threading
+
+    from robot_sim.fake_naoqi.process import FakeRobotProcess
+    from server.backends.base import Pose2D
+    from server.backends.naoqi import NaoqiBackend
+
+    with FakeRobotProcess(start=START, time_scale=scale, field=field) as proc:
+        backend = NaoqiBackend(proc.url, start=Pose2D(*START), time_scale=scale, depth_own_session=own_session)
+        backend.start()
+        done = threading.Event()
+
+        def depth() -> None:
+            while not done.is_set():
+                backend.get_depth_scan()
+                backend.sleep(0.05)
+
+        thread = threading.Thread(target=depth, daemon=True)
+        try:
+            if stream:
+                backend.get_depth_scan()   # subscribed, first frame in
+                thread.start()
+                backend.sleep(1.0)
+            out = []
+            for _ in range(n):
+                t0 = time.perf_counter()
+                backend.get_robot_position()
+                out.append((time.perf_counter() - t0) * 1000.0)
+                backend.sleep(0.05)
+            return out
+        finally:
+            done.set()
+            if stream:
+                thread.join(timeout=5.0)
+            backend.shutdown()
+
+
+def _pct(xs: list[float], q: float) -> float:
+    s = sorted(xs)
+    return s[min(len(s) - 1, int(round(q * (len(s) - 1))))]
+
+
+def main_latency(args: argparse.Namespace) -> int:
+    print(f"getRobotPosition latency over the '{args.field}' link, x{args.scale:g}, {args.latency} reads per row "
+          f"(load at start {os.getloadavg()[0]:.1f}; 2 shared cores: wall figures inflated by load)", flush=True)
+    for own, stream in ((True, False), (False, True), (True, True)):
+        ms = latency(args.scale, args.field, own, stream, args.latency)
+        label = ("no depth stream" if not stream else
+                 "depth on its own session" if own else "depth on the one connection")
+        cpu = time.process_time()
+        print(f"  {label:<28} p50 {statistics.median(ms):6.1f}  p95 {_pct(ms, 0.95):6.1f}  p99 {_pct(ms, 0.99):6.1f}  "
+              f"max {max(ms):6.1f} wall ms  load {os.getloadavg()[0]:.1f}  (CPU so far {cpu:.1f} s)", flush=True)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="bench_naoqi_wifi")
     ap.add_argument("--runs", type=int, default=2)
     ap.add_argument("--scale", type=float, default=2.0, help="the fake robot's time scale")
     ap.add_argument("--field", default="building", help="field.yaml profile: building, ethernet, ideal")
     ap.add_argument("--timeout", type=float, default=120.0, help="wall s per drive")
+    ap.add_argument("--latency", type=int, default=0,
+                    help="instead: N getRobotPosition reads standing, without/with the depth stream, on one "
+                         "connection and with the depth camera's own session")
     args = ap.parse_args(argv or [])
+    if args.latency:
+        return main_latency(args)
     print(f"corridor drive past a box over the '{args.field}' link, x{args.scale:g}, {args.runs} runs "
           f"(load at start {os.getloadavg()[0]:.1f}; 2 shared cores: wall figures inflated by load)", flush=True)
     results = []

@@ -44,6 +44,9 @@ class WifiRelay:
         self._closed = threading.Event()
         self._sockets: list[socket.socket] = []
         self._lock = threading.Lock()
+        # one radio: every connection's bytes share the link's throughput, per direction (two qi
+        # sessions must not get twice a Wi-Fi's rate), interleaved chunk by chunk as packets are
+        self._air_free_at = {"up": 0.0, "down": 0.0}
 
     def start(self) -> "WifiRelay":
         threading.Thread(target=self._accept, name="wifi-relay", daemon=True).start()
@@ -93,8 +96,8 @@ class WifiRelay:
                 s.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
             with self._lock:
                 self._sockets += [client, robot]
-            for src, dst in ((client, robot), (robot, client)):
-                _Direction(self, src, dst).start()
+            for src, dst, air in ((client, robot, "up"), (robot, client, "down")):
+                _Direction(self, src, dst, air).start()
 
     def _delay(self) -> float:
         """One way, wall s."""
@@ -104,13 +107,21 @@ class WifiRelay:
     def bytes_per_wall_s(self) -> float:
         return self.wifi.bytes_per_s * self._scale
 
+    def book_air(self, air: str, due: float, size: int) -> float:
+        """Book the radio for `size` bytes from `due` on (after what is already booked); when
+        they are through."""
+        with self._lock:
+            start = max(due, self._air_free_at[air])
+            self._air_free_at[air] = start + size / self.bytes_per_wall_s()
+            return self._air_free_at[air]
+
 
 class _Direction:
     """One direction of one connection: a reader that stamps each chunk with its due time and a
-    sender that sends it then, no faster than the throughput (order kept)."""
+    sender that sends it then, no faster than the throughput the connections share (order kept)."""
 
-    def __init__(self, relay: WifiRelay, src: socket.socket, dst: socket.socket) -> None:
-        self._relay, self._src, self._dst = relay, src, dst
+    def __init__(self, relay: WifiRelay, src: socket.socket, dst: socket.socket, air: str) -> None:
+        self._relay, self._src, self._dst, self._air = relay, src, dst, air
         self._queue: list[tuple[float, int, bytes]] = []
         self._cv = threading.Condition()
         self._seq = 0
@@ -140,7 +151,6 @@ class _Direction:
             self._cv.notify()
 
     def _send(self) -> None:
-        free_at = 0.0   # when the link has sent the previous chunk
         while True:
             with self._cv:
                 while not self._queue and not self._eof:
@@ -148,9 +158,7 @@ class _Direction:
                 if not self._queue:
                     break
                 due, _, data = heapq.heappop(self._queue)
-            start = max(due, free_at)
-            free_at = start + len(data) / self._relay.bytes_per_wall_s()
-            _sleep_until(free_at)
+            _sleep_until(self._relay.book_air(self._air, due, len(data)))
             while self._relay.is_down():   # the link is silent: held until it is back (TCP retransmits)
                 time.sleep(0.01)
             try:

@@ -60,7 +60,8 @@ class NaoqiBackend(MotionPart, LedsAndSpeechPart, SensorsPart, SafetyPart, LifeP
                  wake_up: bool = True, autonomous_life: str | None = None, collision_protection: bool = True,
                  low_battery_percent: float = 20.0, condition_period: float = 0.5,
                  depth_sensor: str = "xtion", depth_fps: float = 5.0, depth: DepthScanConfig | None = None,
-                 password_file: str | None = None, deadman_timeout: float = 1.0, **ignored: Any) -> None:
+                 password_file: str | None = None, deadman_timeout: float = 1.0, depth_own_session: bool = True,
+                 **ignored: Any) -> None:
         if not robot_url:
             raise ValueError("the naoqi backend needs the robot's address: --robot-url tcp://PEPPER_IP:9559")
         _check_options(ignored)
@@ -74,7 +75,7 @@ class NaoqiBackend(MotionPart, LedsAndSpeechPart, SensorsPart, SafetyPart, LifeP
         self._wake_up = bool(wake_up)  # a resting Pepper silently ignores every motion command
         self._init_motion()
         self._init_leds()
-        self._init_sensors(depth_sensor, depth_fps, depth or DepthScanConfig())
+        self._init_sensors(depth_sensor, depth_fps, depth or DepthScanConfig(), bool(depth_own_session))
         self._init_clock()
         self._init_deadman(deadman_timeout)
         self._init_safety(collision_protection, low_battery_percent, condition_period)
@@ -94,6 +95,8 @@ class NaoqiBackend(MotionPart, LedsAndSpeechPart, SensorsPart, SafetyPart, LifeP
         self._stop_watcher()
         self._stop_deadman()
         super().shutdown()
+        if self._depth_link is not None:
+            self._depth_link.close(wait=True)
 
     def _after_connect(self, services: dict[str, Any]) -> list[Any]:
         self._connect_deadman(services)   # first: after a Wi-Fi drop the base is stopped before anything

@@ -12,6 +12,7 @@ from server.backends.naoqi.depth import (CAMERA_CHAIN, FRAME_ROBOT, K_DEPTH_CAME
                                          SENSORS, ClockOffset, DepthScanConfig, image_to_scan, mean_pose6d,
                                          parse_alimage)
 from server.backends.naoqi.clock import LASER_PROBE_KEY
+from server.backends.naoqi.depth_link import DepthSession, DepthSessionRefused
 from server.backends.naoqi.laser import LASER_KEYS, laser_values_to_scan
 from server.backends.naoqi.util import RobotLost
 
@@ -35,7 +36,8 @@ class SensorsPart:
     _lock: threading.RLock
     _laser_range: tuple[float, float]
 
-    def _init_sensors(self, depth_sensor: str, depth_fps: float, depth: DepthScanConfig) -> None:
+    def _init_sensors(self, depth_sensor: str, depth_fps: float, depth: DepthScanConfig,
+                      own_session: bool = True) -> None:
         if depth_sensor not in SENSORS:
             raise ValueError(f"depth_sensor must be one of {', '.join(SENSORS)}, got {depth_sensor!r}")
         if not 0 < float(depth_fps) <= 30:
@@ -55,6 +57,10 @@ class SensorsPart:
         self.last_depth_image: Any = None  # the last DepthImage (check_robot, benchmarks)
         self._depth_raw: tuple[Any, list[float], float] | None = None   # (image, camera 6D, local time)
         self._depth_for_scans = False   # mapping: each depth scan re-expressed at the last laser sweep
+        # the frames on a qi session of their own (depth_link.py); False: on the main connection
+        self._depth_link = DepthSession(self._address, self._connect_timeout, self._call_timeout,
+                                        self.call_counts) if own_session else None
+        self._depth_own = own_session
         self._laser_last: tuple[list | None, float | None, LaserScan | None] = (None, None, None)
 
     def _forget_depth(self) -> None:
@@ -62,6 +68,9 @@ class SensorsPart:
         self._depth_handle, self._depth_cache, self._depth_error = None, None, None
         self._depth_raw = None
         self._depth_gen += 1
+        if self._depth_link is not None:   # its session belonged to the connection that ended
+            self._depth_link.close()
+            self._depth_own = True         # a robot that refused a second session may take one now
         self._laser_last = (None, None, None)
         self._clock.reset()
         self._laser_clock.reset()
@@ -129,7 +138,7 @@ class SensorsPart:
         with self._lock:
             if self._depth_handle is not None:
                 return self._depth_handle
-        handle = str(self._call("ALVideoDevice", "subscribeCamera", SUBSCRIBER_NAME, K_DEPTH_CAMERA, K_QVGA,
+        handle = str(self._depth_call("subscribeCamera", SUBSCRIBER_NAME, K_DEPTH_CAMERA, K_QVGA,
                                 K_DEPTH_COLORSPACE, int(round(self._depth_fps))))
         with self._lock:
             self._depth_handle = handle
@@ -140,7 +149,7 @@ class SensorsPart:
         with self._lock:
             handle, self._depth_handle = self._depth_handle, None
         if handle is not None:
-            self._call("ALVideoDevice", "unsubscribe", handle, timeout=1.0)
+            self._depth_call("unsubscribe", handle, timeout=1.0)
 
     def set_depth_rate(self, hz: float | None) -> None:
         """Map building (server/mapping/session.py) asks for a depth frame per laser sweep: the
@@ -157,7 +166,7 @@ class SensorsPart:
             handle = self._depth_handle
         if handle is not None:
             try:
-                self._call("ALVideoDevice", "setFrameRate", handle, max(1, int(round(fps))))
+                self._depth_call("setFrameRate", handle, max(1, int(round(fps))))
             except BackendUnavailable as exc:   # the frames keep the old rate; the scans still pair
                 log.warning("could not set the depth camera's rate to %g fps: %s", fps, exc)
 
@@ -194,6 +203,8 @@ class SensorsPart:
         (issue 15: 4 of its 15 cycles per robot second were left at load 12, and goals dithered
         near the end). The first frame, and one older than that, are fetched by the caller."""
         if not self._has("ALVideoDevice"):
+            if self._status != "ok":   # lost: say so, as every sensor method does (not a silent None)
+                self._call("ALVideoDevice", "getSubscribers")
             return None
         error, self._depth_error = self._depth_error, None
         if error is not None:
@@ -247,7 +258,13 @@ class SensorsPart:
         # turning, which marked the corridor's walls as obstacles inside it)
         self._read_odometry_raw()
         asked = self.time()   # a frame cannot be newer than the request for it: the clock offset
-        image = self._call("ALVideoDevice", "getImageRemote", handle)   # is min(asked - stamp)
+        try:
+            image = self._depth_call("getImageRemote", handle)   # is min(asked - stamp)
+        except BackendUnavailable as exc:
+            if not isinstance(exc, RobotLost):   # e.g. the subscription is gone: subscribe again next time
+                with self._lock:
+                    self._depth_handle = None
+            raise
         after = self._call("ALMotion", "getPosition", CAMERA_CHAIN, FRAME_ROBOT, True)
         if image is None:   # no frame yet (NAOqi answers None right after subscribing)
             return self._depth_cache
@@ -256,7 +273,7 @@ class SensorsPart:
         except ValueError as exc:
             raise BackendUnavailable(f"the robot's depth camera sent an unusable image: {exc}") from None
         self.last_depth_image = img
-        self._call_quiet("ALVideoDevice", "releaseImage", handle)
+        self._depth_call("releaseImage", handle, answer=False)
         stamp = self._robot_to_local(img.stamp, asked, self._clock, "depth")
         camera = mean_pose6d(list(before), list(after))
         self._depth_raw = (img, camera, stamp)   # for the mapping sweeps (`_depth_at_last_sweep`)
@@ -267,9 +284,29 @@ class SensorsPart:
             camera, stamp = move_camera(camera, compose(inverse(now_odom), then)), now
         return image_to_scan(img, camera, self._depth_cfg, stamp)
 
-    def _call_quiet(self, service: str, method: str, *args: Any) -> None:
-        """A call whose failure does not matter (releaseImage after getImageRemote is a no-op)."""
+    def _depth_call(self, method: str, *args: Any, timeout: float | None = None, answer: bool = True) -> Any:
+        """An ALVideoDevice call on the depth camera's own session (depth_link.py), else on the main
+        connection. `answer=False`: sent, not waited for, and its failure does not matter
+        (releaseImage after getImageRemote is a no-op)."""
         try:
-            self._future(service, method, *args)
+            if self._depth_link is None or not self._depth_own or self._status != "ok":
+                return self._call("ALVideoDevice", method, *args, timeout=timeout) if answer else \
+                    self._future("ALVideoDevice", method, *args)
+            try:
+                return self._depth_link.call(method, *args, timeout=timeout) if answer else \
+                    self._depth_link.send(method, *args)
+            except DepthSessionRefused as exc:
+                if self._status != "ok":
+                    raise
+                log.warning("%s: the depth frames go on the main connection", exc)
+                self._depth_own = False
+                return self._depth_call(method, *args, timeout=timeout, answer=answer)
+            except BackendUnavailable as exc:
+                with self._lock:   # the main link was given up meanwhile: its words, not qi's
+                    if self._status != "ok" and not isinstance(exc, RobotLost):
+                        raise RobotLost(self._lost_in_flight(f"ALVideoDevice.{method}")) from None
+                raise
         except BackendUnavailable:
-            pass
+            if answer:
+                raise
+            return None
