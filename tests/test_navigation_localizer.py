@@ -68,27 +68,3 @@ def test_converges_along_the_corridor_from_an_offset_start():
     est = loc.pose(pose)
     assert math.hypot(est.x - pose.x, est.y - pose.y) < 0.05, est
     assert abs(est.theta) < math.radians(3)
-
-
-def long_corridor() -> OccupancyGrid:
-    """30 m x 2 m, walls at y = 0 and y = 2: from its middle no end is within the lasers' 3 m."""
-    data = np.full((40, 600), OCCUPIED, dtype=np.int8)
-    data[1:39, 1:599] = FREE
-    return OccupancyGrid(data, 0.05, (0.0, 0.0, 0.0), "long_corridor")
-
-
-def test_a_direction_no_scan_constrains_stays_on_the_odometry():
-    """Along a corridor with no end in sight the scans say nothing of x: with exact odometry the
-    pose must stay on it there (before, the cloud's mean wandered and the pose with it: 4.2 and
-    3.6 cm after 2.4 m in two of these three seeds), while across the corridor it is corrected
-    (started 4 cm off)."""
-    grid = long_corridor()
-    for seed in range(3):
-        loc = Localizer(grid, NavConfig.load().localizer, seed=seed)
-        start = Pose2D(12.0, 0.95, 0.0)
-        loc.set_initial_pose(Pose2D(12.0, 0.99, 0.0), start)
-        for k in range(120):   # east 2 cm per scan
-            pose = Pose2D(start.x + 0.02 * k, start.y, 0.0)
-            loc.update(pose, simulated_scan(grid, pose, n=45, fov=4.2, range_max=3.0, stamp=k * 0.1), k * 0.1)
-        est = loc.pose(pose)
-        assert abs(est.x - pose.x) < 0.005 and abs(est.y - pose.y) < 0.005, (seed, est, pose)

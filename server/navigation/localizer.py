@@ -18,21 +18,6 @@ from server.navigation.likelihood import LikelihoodField
 from server.navigation.map_io import OccupancyGrid
 
 
-def _cov_xy(particles: np.ndarray, w: np.ndarray) -> np.ndarray:
-    """The weighted 2 x 2 covariance of the particles' positions."""
-    return np.cov(particles[:, :2].T, aweights=w, bias=True)
-
-
-def _gain(prior: np.ndarray, post: np.ndarray) -> np.ndarray:
-    """K = I - post x prior^-1, in prior-whitened coordinates clipped to [0, 1] per direction
-    (a sample covariance can come out a little wider after a scan than before)."""
-    vals, vecs = np.linalg.eigh(prior)
-    if vals.min() <= 1e-12:
-        return np.eye(2)
-    half, inv_half = vecs @ np.diag(np.sqrt(vals)) @ vecs.T, vecs @ np.diag(1 / np.sqrt(vals)) @ vecs.T
-    lam, u = np.linalg.eigh(inv_half @ post @ inv_half)
-    return half @ (u @ np.diag(np.clip(1.0 - lam, 0.0, 1.0)) @ u.T) @ inv_half
-
 
 def _spread(idx: np.ndarray, n: int) -> np.ndarray:
     """At most n of the indices, evenly spread."""
@@ -115,15 +100,12 @@ class Localizer:
                 return False
             self._motion(delta)
             self._last_odom = odom
-            prior = _cov_xy(self.particles, self.weights)
             self._measure(scan)
             self._updates += 1
             # the estimate from the weighted cloud, before resampling: the resampled one carries
             # the draw's noise, and with the likelihood flat at the cm scale the estimate then
             # wandered ~1 cm per dozen updates at rest (issue 15: 1-2 cm after four short moves)
             est = self._estimate()
-            if self.spread() <= c.converged_std_xy:
-                est = self._keep_unconstrained_on_odometry(est, compose(self._correction, odom), prior)
             # a converged cloud is drawn again only when half its weight is gone (0.5 N, the
             # textbook selective rule; 0.7 N while converging, which a cloud started 30 cm off
             # needs): where the scan barely constrains a direction (the start hall's lasers see
@@ -134,26 +116,6 @@ class Localizer:
             self._correction = compose(est, inverse(odom))
             self._last_update_t = now
             return True
-
-    def _keep_unconstrained_on_odometry(self, est: Pose2D, pred: Pose2D, prior: np.ndarray) -> Pose2D:
-        """The estimate moved from the odometry's prediction only as far as the scan constrains
-        each direction: the gain K = I - posterior cov x prior cov^-1 (a Kalman update's, from
-        the cloud before and after this scan's weights) is ~1 along a wall's normal and ~0 along
-        a direction the scan says nothing of. There, the weighted mean's shift is only the
-        weights' sampling noise, and it added up: in the lab's start hall, whose lasers see one
-        wall, the pose wandered up to 2-3 cm along it over four short moves with exact odometry
-        (issue 15). The cloud is moved with the estimate, so it does not wander off on its own.
-        Only for a converged cloud (spread within converged_std_xy): one still converging is
-        followed whole. Tried on 2026-12-25 and not kept: following only the directions one
-        scan's information pins, or only those the cloud is within 3 cm of, without moving the
-        cloud (start hall up to 1.0 / 1.6 cm, docs/naoqi.md)."""
-        post = _cov_xy(self.particles, self.weights)
-        gain = _gain(prior, post)
-        d = np.array([est.x - pred.x, est.y - pred.y])
-        x, y = np.array([pred.x, pred.y]) + gain @ d
-        self.particles[:, 0] += x - est.x
-        self.particles[:, 1] += y - est.y
-        return Pose2D(float(x), float(y), est.theta)
 
     @staticmethod
     def _has_returns(scan: LaserScan) -> bool:
