@@ -24,13 +24,14 @@ from dataclasses import dataclass
 from typing import Any
 
 from server.backends.base import BackendUnavailable
-from server.backends.naoqi.util import BackgroundLoop
+from server.backends.naoqi.util import BackgroundLoop, RobotLost
 
 log = logging.getLogger("server.backends.naoqi")
 
 PROBE_KEY = "polinav/ClockProbe"
 LASER_PROBE_KEY = "polinav/ClockProbeLaser"   # the sample sent with each laser read (sensors.py)
-SAMPLE_PERIOD_S = 0.15   # robot s between two samples of the sampler thread (off the control loop)
+SAMPLE_PERIOD_S = 0.5    # robot s between two samples of the sampler thread: it only keeps the clock's
+                         # rate (every stamp gets a sample of its own); each costs 2 round trips
 RESAMPLE_AFTER_S = 0.0   # robot s: a stamp waits for a sample newer than its data's request (see _robot_to_local)
 
 
@@ -152,7 +153,7 @@ class RobotClockPart:
         try:
             value, sec, usec = self._call("ALMemory", "getTimestamp", key)
         except BackendUnavailable as exc:
-            if "did not answer" in str(exc):
+            if isinstance(exc, RobotLost):
                 raise
             self._clock_probes = False
             log.info("no ALMemory.getTimestamp (%s): robot stamps mapped by their smallest age", exc)
@@ -200,12 +201,6 @@ class RobotClockPart:
             t = fallback.local(robot_stamp, asked)
         self._robot_clock.note_age(what, asked - t)
         return t
-
-    def _start_clock_sampler(self) -> None:
-        self._clock_sampler.start()
-
-    def _stop_clock_sampler(self) -> None:
-        self._clock_sampler.stop()
 
     def _sample_for_stamp(self) -> None:
         try:
