@@ -87,8 +87,11 @@ class DepthCamera:
         right = top * self.w / self.h
         self.band_proj = pb.computeProjectionMatrix(-right, right, top * (1 - 2 * (self.r0 + self.band) / self.h),
                                                     top * (1 - 2 * self.r0 / self.h), self.near, self.far)
-        self.fx = (self.w / 2) / math.tan(self.hfov / 2)
         self.fy = (self.h / 2) / math.tan(math.radians(self.vfov) / 2)
+        # the frustum's pixels are square (its width is top * w / h): the configured hfov (58 deg)
+        # is 0.18 deg wider than what is rendered (57.8); a focal length from it put the edge
+        # columns' rays 1.5 mrad off (4.5 mm on a wall 3 m away), docs/mapping.md "Eighth round"
+        self.fx = self.fy
         self.increment = self.hfov / (self.w - 1)
 
     def render_image(self, cam_pos, cam_orn, width: int, height: int, vfov_deg: float) -> np.ndarray:
@@ -102,9 +105,12 @@ class DepthCamera:
         r0 = self.r0
         band = render_depth(self.client, cam_pos, cam_orn, self.w, self.band, self.band_proj, self.near, self.far)
         u = np.arange(self.w)
-        x_img = (u - (self.w - 1) / 2) / self.fx          # right of the optical axis, per metre of z
+        # TinyRenderer samples a pixel at its corner, not its centre, and its rows come flipped:
+        # column u looks along (u - w/2), row v along (v + 1 - h/2) (measured: these put the
+        # returns on the walls within 0.01 mm; the pixel centres put them up to 10 mm off)
+        x_img = (u - self.w / 2) / self.fx                 # right of the optical axis, per metre of z
         v = np.arange(r0, r0 + self.band)
-        y_img = ((v - (self.h - 1) / 2) / self.fy)[:, None]  # below the axis, per metre of z
+        y_img = ((v + 1 - self.h / 2) / self.fy)[:, None]  # below the axis, per metre of z
         valid = (band < self.far * 0.999)
         ray_len = band * np.sqrt(1 + x_img[None, :] ** 2 + y_img ** 2)
         band = np.where(valid & (ray_len >= self.range_min), band, np.inf)
@@ -141,8 +147,40 @@ class DepthCamera:
         ranges[idx[inside]] = np.inf
         ok = inside & finite & (rng <= self.range_max)
         np.minimum.at(ranges, idx[ok], rng[ok])
+        # a bin between two columns on one surface gets the range where its own ray crosses the
+        # segment joining them (at its true angle): the nearest column's range at the bin's angle
+        # put returns up to half a bin (9.5 mm at 3 m) off the wall, docs/mapping.md
+        k, r = _bins_on_segments(rx, ry, ang, finite & (rng <= self.range_max), amin, self.increment, self.w)
+        crossed = np.full(self.w, np.inf)
+        np.minimum.at(crossed, k, r)
+        ranges = np.where(np.isfinite(crossed), crossed, ranges)
         return Scan(amin, amin + self.increment * (self.w - 1), self.increment, self.range_min,
                     self.range_max, ranges.tolist(), stamp, "depth")
+
+
+MAX_JOIN = 0.1   # m: neighbouring columns farther apart than this are on different surfaces (not joined)
+
+
+def _bins_on_segments(rx: np.ndarray, ry: np.ndarray, ang: np.ndarray, ok: np.ndarray, amin: float,
+                      inc: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(bin, range) for every bin centre ray that crosses a segment between neighbouring
+    columns' points (robot frame) both valid and closer than MAX_JOIN: the wall between them."""
+    d = np.stack([rx[1:] - rx[:-1], ry[1:] - ry[:-1]], axis=1)
+    seg = ok[1:] & ok[:-1] & (np.hypot(d[:, 0], d[:, 1]) < MAX_JOIN)
+    a0 = np.arctan2(np.sin(ang[:-1] - amin), np.cos(ang[:-1] - amin)) / inc
+    a1 = np.arctan2(np.sin(ang[1:] - amin), np.cos(ang[1:] - amin)) / inc
+    lo, hi = np.ceil(np.minimum(a0, a1)).astype(int), np.floor(np.maximum(a0, a1)).astype(int)
+    count = np.where(seg, np.maximum(hi - lo + 1, 0), 0)
+    j = np.repeat(np.arange(len(count)), count)
+    k = lo[j] + np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count)
+    phi = amin + k * inc
+    ux, uy = np.cos(phi), np.sin(phi)
+    px, py, dx, dy = rx[:-1][j], ry[:-1][j], d[j, 0], d[j, 1]
+    den = ux * dy - uy * dx
+    good = (np.abs(den) > 1e-12) & (k >= 0) & (k < n)
+    r = np.where(good, (px * dy - py * dx) / np.where(good, den, 1.0), np.inf)
+    good &= r > 0
+    return k[good], r[good]
 
 
 def render_depth(client: int, cam_pos, cam_orn, w: int, h: int, proj, near: float, far: float) -> np.ndarray:

@@ -31,6 +31,8 @@ class MatcherConfig:
     min_points: int = 8            # fewer returns than this: trust odometry
     icp_sigma: float = 0.01        # m: a return's spread about its wall line (point-to-line ICP)
     icp_max_dist: float = 0.05     # m: a return farther from every known wall point is new, not matched
+    depth_spread: float = 0.0      # m: a depth virtual-laser point's own spread beyond icp_sigma (its angle bins) ...
+    depth_spread_per_m: float = 0.0    # ... plus this per m of its range (the bins' error grows with it)
     cov_temperature: float = 0.01  # score units: the match's covariance from its score surface
     odom_sigma_xy: float = 0.005   # m + odom_sigma_per_m · distance: odometry's spread since the last match
     odom_sigma_theta: float = 0.003

@@ -20,13 +20,14 @@ class IcpTarget:
     points: np.ndarray     # (K, 2) map frame
     normals: np.ndarray    # (K, 2) unit, 0 for lone returns (never used as targets)
     tree: cKDTree
+    spread: np.ndarray | None = None   # (K,) m: each point's own spread beyond the lasers' (depth chords)
 
     @staticmethod
-    def build(points: np.ndarray, normals: np.ndarray) -> "IcpTarget | None":
+    def build(points: np.ndarray, normals: np.ndarray, spread: np.ndarray | None = None) -> "IcpTarget | None":
         ok = np.hypot(normals[:, 0], normals[:, 1]) > 0.5
         if ok.sum() < 3:
             return None
-        return IcpTarget(points[ok], normals[ok], cKDTree(points[ok]))
+        return IcpTarget(points[ok], normals[ok], cKDTree(points[ok]), None if spread is None else spread[ok])
 
 
 @dataclass
@@ -39,15 +40,18 @@ class IcpResult:
 
 def icp(target: IcpTarget, points: np.ndarray, guess: np.ndarray, prior_info: np.ndarray,
         sigma: float = 0.02, max_dist: float = 0.15, huber: float = 0.03, iterations: int = 12,
-        normals: np.ndarray | None = None, min_cos: float = 0.85) -> IcpResult:
+        normals: np.ndarray | None = None, min_cos: float = 0.85, spread: np.ndarray | None = None) -> IcpResult:
     """Pose of robot-frame `points` near `guess`, minimising Σ ρ(n·(R p + t − q))/σ² + prior.
     With the points' own `normals`, a pair whose normals differ by more than acos(min_cos) is
     not a match (a jamb's face against the end of a wall, one wall of a corner against the
-    other), and lone returns (normal 0) are left out."""
+    other), and lone returns (normal 0) are left out. A pair's σ² is sigma² plus the return's
+    and the target point's own `spread`² (the depth laser's returns: weighed less)."""
     pose = np.asarray(guess, dtype=np.float64).copy()
+    if spread is None:
+        spread = np.zeros(len(points))
     if normals is not None:
         keep = np.hypot(normals[:, 0], normals[:, 1]) > 0.5
-        points, normals = points[keep], normals[keep]
+        points, normals, spread = points[keep], normals[keep], spread[keep]
     info_scan = np.zeros((3, 3))
     inliers, it = 0, 0
     for it in range(1, iterations + 1):
@@ -68,7 +72,10 @@ def icp(target: IcpTarget, points: np.ndarray, guess: np.ndarray, prior_info: np
         r = np.einsum("ij,ij->i", n, wp[ok] - q)
         dp = np.stack([-s * p[:, 0] - c * p[:, 1], c * p[:, 0] - s * p[:, 1]], axis=1)   # d(R p)/dθ
         J = np.stack([n[:, 0], n[:, 1], np.einsum("ij,ij->i", n, dp)], axis=1)
-        w = np.where(np.abs(r) <= huber, 1.0, huber / np.maximum(np.abs(r), 1e-12)) / sigma ** 2
+        var = sigma ** 2 + spread[ok] ** 2
+        if target.spread is not None:
+            var = var + target.spread[idx[ok]] ** 2
+        w = np.where(np.abs(r) <= huber, 1.0, huber / np.maximum(np.abs(r), 1e-12)) / var
         info_scan = (J * w[:, None]).T @ J
         g = (J * w[:, None]).T @ r
         e = pose - guess

@@ -19,6 +19,16 @@ class ScanPoints:
                           # target field and the occupied cells are drawn from
     normals: np.ndarray   # (K, 2) unit normal of each dense point's segment (0, 0: a lone return)
     hit_normals: np.ndarray | None = None   # (N, 2) normal at each return (from its neighbours; 0: lone)
+    # (N,) / (K,) each point's spread about its wall beyond the lasers' (m; 0 for the lasers): the
+    # depth virtual laser's returns lie farther off (its angle bins), so the matcher weighs them less
+    hit_spread: np.ndarray | None = None
+    dense_spread: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        if self.hit_spread is None:
+            self.hit_spread = np.zeros(len(self.hits))
+        if self.dense_spread is None:
+            self.dense_spread = np.zeros(len(self.dense))
 
     @staticmethod
     def empty() -> "ScanPoints":
@@ -27,7 +37,15 @@ class ScanPoints:
     def merged(self, other: "ScanPoints") -> "ScanPoints":
         return ScanPoints(np.vstack([self.hits, other.hits]), np.vstack([self.misses, other.misses]),
                           np.vstack([self.dense, other.dense]), np.vstack([self.normals, other.normals]),
-                          np.vstack([self.hit_normals, other.hit_normals]))
+                          np.vstack([self.hit_normals, other.hit_normals]),
+                          np.concatenate([self.hit_spread, other.hit_spread]),
+                          np.concatenate([self.dense_spread, other.dense_spread]))
+
+    def with_spread(self, floor: float, per_m: float) -> "ScanPoints":
+        """The same points, each with the spread floor + per_m · its range from the robot."""
+        self.hit_spread = floor + per_m * np.hypot(self.hits[:, 0], self.hits[:, 1])
+        self.dense_spread = floor + per_m * np.hypot(self.dense[:, 0], self.dense[:, 1])
+        return self
 
 
 DENSE_STEP = 0.01     # m between the points drawn on a segment

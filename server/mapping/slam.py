@@ -101,7 +101,8 @@ class Slam:
         # the depth scan only when it was rendered at this scan's stamp (the sim caches it for
         # 0.2 s: an older one would be drawn at the wrong pose)
         if c.use_depth and obs.depth is not None and abs(obs.depth.stamp - obs.stamp) < 1e-6:
-            d = scan_to_points(obs.depth, c.max_range_insert)
+            d = scan_to_points(obs.depth, c.max_range_insert).with_spread(c.matcher.depth_spread,
+                                                                          c.matcher.depth_spread_per_m)
             # its no-return columns do not clear: a depth camera returns nothing for a wall
             # nearer than its range_min (0.4 m) too, and clearing 3 m there drew free space
             # through the wall (frontiers outside the building); the front laser clears ahead
@@ -174,7 +175,8 @@ class Slam:
         their walls: ICP pairs only returns within `icp_max_dist`, so a heading a few degrees off
         (after a blind turn) keeps the far returns unpaired and is never corrected by them."""
         mc = self.config.matcher
-        res = icp(target, pts.hits, guess, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist, normals=pts.hit_normals)
+        res = icp(target, pts.hits, guess, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist, normals=pts.hit_normals,
+                  spread=pts.hit_spread)
         if mc.heading_starts <= 0:
             return res
         base = close_returns(target, pts.hits, pts.hit_normals, res.pose, mc.restart_tol)
@@ -183,7 +185,7 @@ class Slam:
             for sign in (-1.0, 1.0):
                 start = guess + np.array([0.0, 0.0, sign * k * mc.heading_step])
                 alt = icp(target, pts.hits, start, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist,
-                          normals=pts.hit_normals)
+                          normals=pts.hit_normals, spread=pts.hit_spread)
                 n = close_returns(target, pts.hits, pts.hit_normals, alt.pose, mc.restart_tol)
                 if n >= need:
                     need, best = n + 1e-9, alt
@@ -207,7 +209,8 @@ class Slam:
         if near:
             pts = np.vstack([transform(self.nodes[i].points.dense, self.poses[i]) for i in near])
             nrm = np.vstack([rotate(self.nodes[i].points.normals, self.poses[i][2]) for i in near])
-            target = IcpTarget.build(pts, nrm)
+            spread = np.concatenate([self.nodes[i].points.dense_spread for i in near])
+            target = IcpTarget.build(pts, nrm, spread if spread.any() else None)
         self._target = (target, self._field_version, guess[:2].copy())
         return target
 
