@@ -141,3 +141,17 @@ def step_errors(graph, nodes) -> np.ndarray:
         out.append((float(np.hypot(*(step[:2] - t[:2]))), heading_error(step[2], t[2]),
                     float(np.sqrt(c.odom_sigma_xy ** 2 + var[0])), float(np.sqrt(c.odom_sigma_theta ** 2 + var[1]))))
     return np.asarray(out).reshape(-1, 4)
+
+
+def wall_distance(points: np.ndarray, world: OccupancyGrid) -> np.ndarray:
+    """Distance (m) of each map-frame point to the nearest occupied cell's square of `world`
+    (the sim builds its walls from those squares): how far a sensor's returns lie off the walls."""
+    from scipy.spatial import cKDTree
+    rows, cols = np.nonzero(world.occupied)
+    xs, ys = world.cells_to_world(rows, cols)
+    centres = np.stack([xs, ys], axis=1)
+    if not len(points) or not len(centres):
+        return np.full(len(points), np.inf)
+    _, idx = cKDTree(centres).query(points, k=min(9, len(centres)))
+    off = np.maximum(np.abs(points[:, None, :] - centres[idx.reshape(len(points), -1)]) - world.resolution / 2, 0.0)
+    return np.hypot(off[..., 0], off[..., 1]).min(axis=1)
