@@ -41,6 +41,12 @@ class MatcherConfig:
     prior_cap_xy: float = 0.05     # m: ... at most this std dev of it
     prior_cap_theta: float = 0.02  # rad
     heading_starts: int = 0        # ICP restarts either side of the predicted heading (0: off)
+    few_min: int = 0               # a scan with this many (to min_points) returns on wall chords gets its heading from
+                                   #   a search where every one must fit a known wall (0: off; icp.few_return_heading)
+    few_window: float = 0.06       # rad either side of the predicted heading searched
+    few_step: float = 0.002        # rad between the headings tried
+    few_tol: float = 0.015         # m: a return this close to a known wall fits
+    few_max_width: float = 0.02    # rad: a wider interval of fitting headings is ambiguous (one wall seen end on)
     heading_step: float = 0.026    # rad between restarts
     restart_tol: float = 0.015     # m: a return this close to a wall counts as fitting (restarts compared by it)
     restart_gain: float = 1.25     # a restart wins when it fits this many times the returns of the prediction's ...

@@ -110,3 +110,23 @@ def close_returns(target: IcpTarget, points: np.ndarray, normals: np.ndarray, po
     r = np.abs(np.einsum("ij,ij->i", tn, wp - target.points[i]))
     ok &= (np.abs(np.einsum("ij,ij->i", rn, tn)) >= min_cos) & (r <= tol)
     return int(ok.sum())
+
+
+def few_return_heading(target: IcpTarget, points: np.ndarray, normals: np.ndarray, guess: np.ndarray,
+                       window: float, step: float, tol: float, min_returns: int, max_width: float) -> float | None:
+    """The heading of a scan with too few returns for ICP (a big room's middle, a turn in place),
+    the position kept at `guess`: the headings within ±`window` at which *every* return on a
+    wall chord lies within `tol` of a known wall; None unless there are `min_returns` such
+    returns and those headings form one interval at most `max_width` wide (its centre is taken).
+    One return that fits no known wall (a wall seen for the first time) vetoes the correction: a
+    few returns of a new wall paired with an old one turned the heading wrong (seventh round)."""
+    n = int((np.hypot(normals[:, 0], normals[:, 1]) > 0.5).sum())
+    if n < min_returns:
+        return None
+    k = np.arange(-int(round(window / step)), int(round(window / step)) + 1)
+    fits = np.array([close_returns(target, points, normals, np.array([guess[0], guess[1], guess[2] + i * step]), tol)
+                     for i in k])
+    full = np.flatnonzero(fits == n)
+    if not len(full) or full[-1] - full[0] + 1 != len(full) or (len(full) - 1) * step > max_width:
+        return None
+    return float(guess[2] + k[full].mean() * step)

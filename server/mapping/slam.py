@@ -18,7 +18,7 @@ import numpy as np
 from server.mapping.config import MappingConfig
 from server.mapping.graph import PoseGraph, compose, relative
 from server.mapping.grid import LogOddsGrid
-from server.mapping.icp import IcpTarget, close_returns, icp
+from server.mapping.icp import IcpTarget, close_returns, few_return_heading, icp
 from server.mapping.loops import search
 from server.mapping.observation import Observation  # noqa: F401  (re-exported: session, simdrive)
 from server.mapping.scans import ScanPoints, rotate, scan_to_points, transform
@@ -69,6 +69,7 @@ class SlamStats:
     loop_tries: int = 0
     heading_restarts: int = 0         # scans whose match came from a heading restart (matcher.heading_starts)
     depth_used: int = 0               # observations whose depth scan was merged
+    few_matched: int = 0              # scans with too few returns for ICP whose heading a few-return search set
     loop_corrections_m: list[float] = field(default_factory=list)
     loop_offsets_m: list[float] = field(default_factory=list)   # accepted closures: match vs the estimate
 
@@ -156,6 +157,8 @@ class Slam:
                 info = res.info * g.scan_info_scale
                 var = 1.0 / (1.0 / np.maximum(var, 1e-12) + np.array([np.linalg.eigvalsh(info[:2, :2]).min(), info[2, 2]]))
             self.stats.match_ms.append((time.perf_counter() - t0) * 1000)
+        elif c.matcher.few_min > 0 and len(pts.hits) >= c.matcher.few_min:
+            pose = self._few_return_pose(pts, guess)
         self.pose, self._odom_at_pose = pose, odom
         self._var = var
         last = self.poses[-1]
@@ -192,6 +195,20 @@ class Slam:
         if best is not res:
             self.stats.heading_restarts += 1
         return best
+
+    def _few_return_pose(self, pts: ScanPoints, guess: np.ndarray) -> np.ndarray:
+        """The prediction with its heading from the few returns (all on known walls), if they
+        decide it (matcher.few_min); the variance is left as the odometry's (a few returns)."""
+        mc = self.config.matcher
+        target = self._local_target(guess)
+        if target is None:
+            return guess
+        th = few_return_heading(target, pts.hits, pts.hit_normals, guess, mc.few_window, mc.few_step, mc.few_tol,
+                                mc.few_min, mc.few_max_width)
+        if th is None:
+            return guess
+        self.stats.few_matched += 1
+        return np.array([guess[0], guess[1], math.atan2(math.sin(th), math.cos(th))])
 
     def _local_target(self, guess: np.ndarray) -> IcpTarget | None:
         """The real-time matcher's target: the dense wall points of every node within
