@@ -2,7 +2,9 @@
 seen by Pepper's three laser sectors from a pose whose predicted heading is 5 degrees off (a blind turn's odometry drift).
 ICP from the prediction pairs only the returns within `icp_max_dist`, so the far walls stay
 unpaired and the heading stays off; restarting ICP at headings either side finds the one where
-clearly more returns lie on their walls. With the true heading predicted, no restart wins."""
+clearly more returns lie on their walls. With the true heading predicted, no restart wins.
+A scan with too few returns for ICP gets its heading from `few_return_heading` only when every
+return fits a known wall: one return on a wall the map does not have yet vetoes it.""" 
 from __future__ import annotations
 
 import math
@@ -10,8 +12,8 @@ import math
 import numpy as np
 
 from server.mapping.config import MappingConfig
-from server.mapping.icp import IcpTarget, close_returns
-from server.mapping.scans import ScanPoints
+from server.mapping.icp import IcpTarget, close_returns, few_return_heading
+from server.mapping.scans import ScanPoints, transform
 from server.mapping.slam import Slam
 
 # an 8 x 6 m room: wall points every 1 cm with their normals
@@ -86,3 +88,40 @@ def test_no_restart_wins_when_the_prediction_is_right():
     n = close_returns(target, pts.hits, pts.hit_normals, truth, 0.015)
     assert n == len(pts.hits)
     assert close_returns(target, pts.hits, pts.hit_normals, truth + [0, 0, math.radians(1.5)], 0.015) < 0.7 * n
+
+
+def _few(pose_error: float, target_walls=_WALLS):
+    """Six of the 26 returns (a big room's middle: too few for ICP) seen at TRUTH, the heading
+    predicted `pose_error` off, against a target of `target_walls` only."""
+    pts = _scan(TRUTH)
+    keep = np.arange(0, len(pts.hits), 5)
+    hits, normals = pts.hits[keep], pts.hit_normals[keep]
+    kept = [w for w in _WALLS if w in target_walls]
+    room = _room()
+    on = np.zeros(len(room[0]), dtype=bool)
+    for a, b in kept:   # the room's points on the kept walls
+        d = np.subtract(b, a) / math.hypot(b[0] - a[0], b[1] - a[1])
+        rel = room[0] - a
+        on |= (np.abs(rel[:, 0] * d[1] - rel[:, 1] * d[0]) < 1e-6) & (rel @ d >= -1e-6) & (rel @ d <= math.dist(a, b) + 1e-6)
+    target = IcpTarget.build(room[0][on], room[1][on])
+    m = MappingConfig().matcher
+    return few_return_heading(target, hits, normals, TRUTH + np.array([0.0, 0.0, pose_error]), m.few_window,
+                              m.few_step, m.few_tol, 3, m.few_max_width), len(hits)
+
+
+def test_a_few_returns_on_known_walls_give_the_heading():
+    for off in (-0.04, -0.015, 0.03):
+        th, n = _few(off)
+        assert n < MappingConfig().matcher.min_points          # too few for ICP
+        assert th is not None and abs(th - TRUTH[2]) < 0.003, (off, th)
+
+
+def test_a_return_on_a_wall_not_in_the_map_vetoes_the_heading():
+    pts = _scan(TRUTH)
+    world = transform(pts.hits[::5], TRUTH)
+    seen = [w for w in _WALLS if any(abs((p[0] - w[0][0]) * (w[1][1] - w[0][1]) - (p[1] - w[0][1]) * (w[1][0] - w[0][0]))
+                                     < 1e-6 * math.dist(*w) for p in world)]
+    assert len(seen) == 2
+    for new in seen:     # that wall is seen for the first time: its returns fit no known wall
+        th, _ = _few(0.03, [w for w in _WALLS if w != new])
+        assert th is None, new

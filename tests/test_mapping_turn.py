@@ -20,11 +20,11 @@ from server.mapping.simdrive import drive
 START = Pose2D(4.5, 10.5, 0.79)
 
 
-def _heading_errors(seed: int, min_points: int, heading_starts: int) -> tuple[float, float, int, int]:
+def _heading_errors(seed: int, min_points: int, heading_starts: int, few_min: int = 0) -> tuple[float, float, int, int]:
     """(estimate's heading error, odometry's, degrees, at the last node; scans, matched scans)."""
     cfg = MappingConfig.load()
     cfg.use_depth = False
-    cfg.matcher.min_points, cfg.matcher.heading_starts = min_points, heading_starts
+    cfg.matcher.min_points, cfg.matcher.heading_starts, cfg.matcher.few_min = min_points, heading_starts, few_min
     backend = SimBackend("data/maps/lab.yaml", start=START, odom_noise=0.03, seed=seed, time_scale=20.0)
     try:
         res = drive(backend, [(START.x, START.y, START.theta + 0.5 * k) for k in range(1, 5)], config=cfg)
@@ -45,3 +45,12 @@ def test_a_turn_where_the_lasers_see_few_returns_keeps_the_heading_with_few_poin
     assert odom > 4.0                                  # the odometry drifted (5.4-6.6 degrees on these seeds)
     assert matched >= 0.8 * scans                      # scans with 3-7 returns are matched too
     assert est <= 0.5 * odom, f"heading {est:.2f} deg off, odometry {odom:.2f}"
+
+
+@pytest.mark.parametrize("seed", [1, 4])
+def test_the_same_turn_keeps_the_heading_with_the_few_return_search(seed):
+    """`few_min` 3 with the shipped `min_points` 8: the scans of 3-7 returns get the heading at
+    which all of them lie on known walls (0.18 / 0.07 of the odometry's error; 0.77 / 1.29 without)."""
+    est, odom, _, _ = _heading_errors(seed, min_points=8, heading_starts=0, few_min=3)
+    assert odom > 3.0
+    assert est <= 0.4 * odom, f"heading {est:.2f} deg off, odometry {odom:.2f}"
