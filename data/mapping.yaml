@@ -17,6 +17,13 @@ matcher:
                             #   heading, and the closures then confirmed it); a revisit is the loop closures' to match
   icp_sigma: 0.01           # m: a return's spread about its wall line (map error included)
   icp_max_dist: 0.05        # m: returns farther from every known wall point are new, not matched
+  depth_spread_per_m: 0.0   # m per m of range: a depth return's (and depth chord's) own spread beyond icp_sigma, so the
+                            #   160 columns weigh less against the 45 laser beams -- off: driven route 8.9/11.6/3.6 ->
+                            #   8.7/7.3/3.6 cm at 0.005 (chosen on those 3 seeds), exploration not measured (eighth round)
+  few_min: 0                # a scan with this many (up to min_points) returns on walls gets the heading at which every
+                            #   one fits a known wall (one on a wall the map lacks vetoes it) -- off: a turn in the education
+                            #   room's middle holds 0.07-0.18 of the odometry's heading error at 3 (0.08-1.29 without),
+                            #   the driven route is unchanged, exploration not measured (docs/mapping.md "Eighth round")
   prior_from_var: 0.0       # 1: the ICP's odometry prior also carries the estimate's accumulated variance (an EKF's
                             #   prediction; exploration noise 0.03 seed 0, 200 robot s: ATE 30 -> 12 cm) -- off: it
                             #   breaks the Nav2 depot's spin + 2 m (wall precision 0.92 -> 0.60, ATE 2.1 -> 4.8 cm;
