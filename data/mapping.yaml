@@ -17,7 +17,9 @@ matcher:
                             #   heading, and the closures then confirmed it); a revisit is the loop closures' to match
   icp_sigma: 0.01           # m: a return's spread about its wall line (map error included)
   icp_max_dist: 0.05        # m: returns farther from every known wall point are new, not matched
-  depth_spread_per_m: 0.0   # m per m of range: a depth return's (and depth chord's) own spread beyond icp_sigma, so the
+  depth_spread: 0.0         # m: a depth return's own spread beyond icp_sigma, constant (before the sim's fix 0.01-0.04 did
+                            #   not help the driven route) ...
+  depth_spread_per_m: 0.0   # ... plus this per m of its range: a depth return's (and depth chord's) own spread beyond icp_sigma, so the
                             #   160 columns weigh less against the 45 laser beams -- off: driven route 8.9/11.6/3.6 ->
                             #   8.7/7.3/3.6 cm at 0.005 (chosen on those 3 seeds), exploration not measured (eighth round)
   few_min: 0                # a scan with this many (up to min_points) returns on walls gets the heading at which every
