@@ -18,7 +18,7 @@ import numpy as np
 from server.mapping.config import MappingConfig
 from server.mapping.graph import PoseGraph, compose, relative
 from server.mapping.grid import LogOddsGrid
-from server.mapping.icp import IcpTarget, close_returns, icp
+from server.mapping.icp import IcpTarget, close_returns, few_return_heading, icp
 from server.mapping.loops import search
 from server.mapping.observation import Observation  # noqa: F401  (re-exported: session, simdrive)
 from server.mapping.scans import ScanPoints, rotate, scan_to_points, transform
@@ -69,6 +69,7 @@ class SlamStats:
     loop_tries: int = 0
     heading_restarts: int = 0         # scans whose match came from a heading restart (matcher.heading_starts)
     depth_used: int = 0               # observations whose depth scan was merged
+    few_matched: int = 0              # scans with too few returns for ICP whose heading a few-return search set
     loop_corrections_m: list[float] = field(default_factory=list)
     loop_offsets_m: list[float] = field(default_factory=list)   # accepted closures: match vs the estimate
 
@@ -101,7 +102,8 @@ class Slam:
         # the depth scan only when it was rendered at this scan's stamp (the sim caches it for
         # 0.2 s: an older one would be drawn at the wrong pose)
         if c.use_depth and obs.depth is not None and abs(obs.depth.stamp - obs.stamp) < 1e-6:
-            d = scan_to_points(obs.depth, c.max_range_insert)
+            d = scan_to_points(obs.depth, c.max_range_insert).with_spread(c.matcher.depth_spread,
+                                                                          c.matcher.depth_spread_per_m)
             # its no-return columns do not clear: a depth camera returns nothing for a wall
             # nearer than its range_min (0.4 m) too, and clearing 3 m there drew free space
             # through the wall (frontiers outside the building); the front laser clears ahead
@@ -155,6 +157,8 @@ class Slam:
                 info = res.info * g.scan_info_scale
                 var = 1.0 / (1.0 / np.maximum(var, 1e-12) + np.array([np.linalg.eigvalsh(info[:2, :2]).min(), info[2, 2]]))
             self.stats.match_ms.append((time.perf_counter() - t0) * 1000)
+        elif c.matcher.few_min > 0 and len(pts.hits) >= c.matcher.few_min:
+            pose = self._few_return_pose(pts, guess)
         self.pose, self._odom_at_pose = pose, odom
         self._var = var
         last = self.poses[-1]
@@ -174,7 +178,8 @@ class Slam:
         their walls: ICP pairs only returns within `icp_max_dist`, so a heading a few degrees off
         (after a blind turn) keeps the far returns unpaired and is never corrected by them."""
         mc = self.config.matcher
-        res = icp(target, pts.hits, guess, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist, normals=pts.hit_normals)
+        res = icp(target, pts.hits, guess, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist, normals=pts.hit_normals,
+                  spread=pts.hit_spread)
         if mc.heading_starts <= 0:
             return res
         base = close_returns(target, pts.hits, pts.hit_normals, res.pose, mc.restart_tol)
@@ -183,13 +188,27 @@ class Slam:
             for sign in (-1.0, 1.0):
                 start = guess + np.array([0.0, 0.0, sign * k * mc.heading_step])
                 alt = icp(target, pts.hits, start, prior, sigma=mc.icp_sigma, max_dist=mc.icp_max_dist,
-                          normals=pts.hit_normals)
+                          normals=pts.hit_normals, spread=pts.hit_spread)
                 n = close_returns(target, pts.hits, pts.hit_normals, alt.pose, mc.restart_tol)
                 if n >= need:
                     need, best = n + 1e-9, alt
         if best is not res:
             self.stats.heading_restarts += 1
         return best
+
+    def _few_return_pose(self, pts: ScanPoints, guess: np.ndarray) -> np.ndarray:
+        """The prediction with its heading from the few returns (all on known walls), if they
+        decide it (matcher.few_min); the variance is left as the odometry's (a few returns)."""
+        mc = self.config.matcher
+        target = self._local_target(guess)
+        if target is None:
+            return guess
+        th = few_return_heading(target, pts.hits, pts.hit_normals, guess, mc.few_window, mc.few_step, mc.few_tol,
+                                mc.few_min, mc.few_max_width)
+        if th is None:
+            return guess
+        self.stats.few_matched += 1
+        return np.array([guess[0], guess[1], math.atan2(math.sin(th), math.cos(th))])
 
     def _local_target(self, guess: np.ndarray) -> IcpTarget | None:
         """The real-time matcher's target: the dense wall points of every node within
@@ -207,7 +226,8 @@ class Slam:
         if near:
             pts = np.vstack([transform(self.nodes[i].points.dense, self.poses[i]) for i in near])
             nrm = np.vstack([rotate(self.nodes[i].points.normals, self.poses[i][2]) for i in near])
-            target = IcpTarget.build(pts, nrm)
+            spread = np.concatenate([self.nodes[i].points.dense_spread for i in near])
+            target = IcpTarget.build(pts, nrm, spread if spread.any() else None)
         self._target = (target, self._field_version, guess[:2].copy())
         return target
 
