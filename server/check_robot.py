@@ -8,7 +8,8 @@ keys and the depth camera answer, the depth stream's rate on this computer's lin
 and the Autonomous Life state, whether polinav's dead-man runs on the robot (deadman_robot.py: a
 Wi-Fi drop then stops the base), and ends with what to fix. It moves nothing. `--verify` also
 checks the NAOqi facts no documentation states (server/backends/naoqi/verify.py): getTimestamp's
-units, the camera's clock, the CameraDepth name, processRemote's argument order and channel 3.
+units, the camera's clock, the CameraDepth name, processRemote's argument order and channel 3,
+and what the depth camera's own session relies on (a second qi session, subscriptions across sessions).
 Exit status 0: ready; 1: something to fix; 2: cannot connect.
 """
 from __future__ import annotations
@@ -132,6 +133,7 @@ def _check_services(session: Any, address: Any, r: Report, min_depth_fps: float,
 
         verify.check_camera_clock(insert_stamp, frame_stamp, r)
         verify.check_camera_name(found["ALMotion"], _call, r)
+        verify.check_second_session(address, found.get("ALVideoDevice"), _call, r)
         audio = _try(session, "service", "ALAudioDevice")[0]
         verify.check_process_remote(session, audio, _call, callback_listen_url(address.url), r)
 
@@ -265,7 +267,8 @@ def main(argv: list[str] | None = None) -> int:
                     help="how long the depth stream's rate is counted (default %(default)s s)")
     ap.add_argument("--verify", action="store_true",
                     help="also check the NAOqi facts no documentation states (timestamp units, camera clock, "
-                         "CameraDepth, processRemote order, channel 3): the checklist in docs/naoqi.md")
+                         "CameraDepth, processRemote order, channel 3, a second qi session): the checklist "
+                         "in docs/naoqi.md")
     args = ap.parse_args(argv)
     if not args.depth_seconds > 0:
         ap.error("--depth-seconds must be > 0")

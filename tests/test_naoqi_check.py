@@ -1,5 +1,6 @@
 """`python -m server.check_robot` against the fake NAOqi robot: the read-only report, what to
-fix, and that it changed nothing on the robot."""
+fix, and that it changed nothing on the robot; `--verify`'s second-session check against a
+robot (a relay) that refuses a second connection."""
 from __future__ import annotations
 
 import io
@@ -9,7 +10,12 @@ import sys
 import threading
 import wave
 
+from robot_sim.fake_naoqi.field import WifiField
 from robot_sim.fake_naoqi.process import FakeRobotProcess, free_port
+from robot_sim.fake_naoqi.wifi import WifiRelay
+from server.backends.naoqi import verify
+from server.backends.naoqi.auth import parse_address
+from server.check_robot import Report, _call
 from tests.test_naoqi_backend import room_map
 from tests.test_naoqi_field_conditions import start_deadman
 
@@ -64,6 +70,8 @@ def test_report_on_a_ready_robot_then_one_with_things_to_fix(tmp_path):
                          "[value, s, us] as assumed",
                          "depth frames on ALMemory's clock as assumed",
                          "CameraDepth name           answers as assumed",
+                         "second qi session          accepted, ALVideoDevice answers on it as assumed",
+                         "camera across sessions     a subscription is not tied to one session as assumed",
                          "(channels, samples, timeStamp, buffer) as assumed; configuration 3 at 16 kHz "
                          "gives 1 channel"):
             assert expected in out, (expected, out)
@@ -87,3 +95,27 @@ def test_no_robot_is_one_sentence_and_status_2():
     done = run_check(f"tcp://127.0.0.1:{free_port()}")
     assert done.returncode == 2 and "cannot reach the robot at tcp://127.0.0.1" in done.stderr
     assert "Traceback" not in done.stderr
+
+
+def test_verify_says_what_to_set_when_the_robot_refuses_a_second_session(tmp_path):
+    """The check's own session passes the relay, the second (the backend's DepthSession) is cut
+    on accept: the report says REFUSED and names depth_own_session=False, and the check's
+    subscription is undone on the session that made it."""
+    import qi
+
+    with FakeRobotProcess(map_yaml=room_map(tmp_path), start=(-0.5, 0.0, 0.0)) as robot, \
+            WifiRelay(robot.robot_url, WifiField(), max_connections=1) as relay:
+        session = qi.Session()
+        session.connect(relay.url, _async=True).value(5000)
+        try:
+            video, r = session.service("ALVideoDevice"), Report()
+            verify.check_second_session(parse_address(relay.url), video, _call, r, timeout=2.0)
+            assert video.getSubscribers() == []
+        finally:
+            session.close()
+        out = r.text()
+        assert "second qi session          REFUSED: could not open a second qi session" in out, out
+        assert "camera across sessions     cannot tell (no second session)" in out, out
+        assert len(r.fixes) == 1 and "depth_own_session=False" in r.fixes[0], out
+        calls = [c[1:] for c in robot.inspector().calls() if c[1].startswith("ALVideoDevice")]
+        assert [c[0] for c in calls] == ["ALVideoDevice.subscribeCamera", "ALVideoDevice.unsubscribe"], calls

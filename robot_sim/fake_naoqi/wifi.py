@@ -30,9 +30,12 @@ CHUNK = 16384
 class WifiRelay:
     """Listens on a free loopback port (`url`) and relays every connection to `target_url`."""
 
-    def __init__(self, target_url: str, wifi: WifiField, seed: int = 0, time_scale: float = 1.0) -> None:
+    def __init__(self, target_url: str, wifi: WifiField, seed: int = 0, time_scale: float = 1.0,
+                 max_connections: int | None = None) -> None:
         """`time_scale`: the fake robot's (its robot second is 1/time_scale wall s, so the link's
-        latency shrinks and its throughput grows by it, as the robot's own rates do)."""
+        latency shrinks and its throughput grows by it, as the robot's own rates do).
+        `max_connections`: only the first N connections pass, each later one is closed on accept
+        (a robot or network refusing a second qi session: check_robot --verify's test)."""
         host, port = target_url.removeprefix("tcp://").rsplit(":", 1)
         self._target = (host, int(port))
         self.wifi = wifi
@@ -47,6 +50,7 @@ class WifiRelay:
         # one radio: every connection's bytes share the link's throughput, per direction (two qi
         # sessions must not get twice a Wi-Fi's rate), interleaved chunk by chunk as packets are
         self._air_free_at = {"up": 0.0, "down": 0.0}
+        self._max_connections, self._accepted = max_connections, 0
 
     def start(self) -> "WifiRelay":
         threading.Thread(target=self._accept, name="wifi-relay", daemon=True).start()
@@ -86,6 +90,10 @@ class WifiRelay:
         while not self._closed.is_set():
             try:
                 client, _ = self._server.accept()
+                if self._max_connections is not None and self._accepted >= self._max_connections:
+                    client.close()
+                    continue
+                self._accepted += 1
                 robot = socket.create_connection(self._target, timeout=5.0)
             except OSError:
                 if self._closed.is_set():

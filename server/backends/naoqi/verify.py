@@ -10,18 +10,29 @@ agree with them. Each check prints what the robot answered and "as assumed" or w
 - "CameraDepth" as an ALMotion chain name (`getPosition`), at a head's height;
 - `processRemote(nbOfChannels, nbOfSamplesByChannel, timeStamp, inputBuffer)` argument order, and
   that channel configuration 3 (AL::FRONTCHANNEL) at 16 kHz gives one channel. Which microphone
-  it is cannot be told by software alone: see the checklist's manual step.
-Writes on the robot: the key `polinav/ClockProbe` (as the backend does), a depth subscription and
-an ALAudioDevice subscription of 1 s, both undone. Nothing moves.
+  it is cannot be told by software alone: see the checklist's manual step;
+- the depth camera's own session (depth_link.py, round 8): that the robot accepts a second qi
+  session from this computer (opened by the backend's own `DepthSession`, same address and login)
+  with ALVideoDevice on it, and that a depth subscription is not tied to one session: its frames
+  read on the other session, still new while and after that one is opened and closed, and it is
+  released by `unsubscribe` on the session that made it.
+Writes on the robot: the key `polinav/ClockProbe` (as the backend does), two depth subscriptions
+and an ALAudioDevice subscription of 1 s, all undone. Nothing moves.
 """
 from __future__ import annotations
 
 import threading
 import time
+from collections import Counter
 from typing import Any, Callable
+
+from server.backends.base import BackendUnavailable
+from server.backends.naoqi.depth import K_DEPTH_CAMERA, K_DEPTH_COLORSPACE, K_QVGA
+from server.backends.naoqi.depth_link import DepthSession, DepthSessionRefused
 
 PROBE_KEY = "polinav/ClockProbe"
 MIC_NAME = "PolinavCheckMic"
+SESSION_PROBE = "polinav_check_session"
 
 
 def _stamp(memory: Any, call: Callable, n: int) -> tuple[float, float, list]:
@@ -133,3 +144,91 @@ def check_process_remote(session: Any, audio: Any, call: Callable, listen_url: s
     if channels != 1:
         report.fix(f"channel configuration 3 gave {channels} channels, not one: FRONTCHANNEL is not 3 here; "
                    "report it")
+
+
+def _new_frame(video: Any, call: Callable, handle: str, old: tuple | None, wait: float = 3.0) -> tuple | None:
+    """The (s, us) stamp of a frame other than `old` within `wait` s, or None: a frame the camera
+    took since, not the one a stopped stream would keep answering."""
+    end = time.monotonic() + wait
+    while True:
+        try:
+            image = call(video, "getImageRemote", handle)
+        except (RuntimeError, AttributeError):
+            image = None
+        if image is not None and (image[4], image[5]) != old:
+            return image[4], image[5]
+        if time.monotonic() > end:
+            return None
+        time.sleep(0.05)
+
+
+def check_second_session(address: Any, video: Any, call: Callable, report: Any, timeout: float = 5.0) -> None:
+    """A subscription on the check's session; a second session (the backend's DepthSession) lists
+    it and reads a frame of it; after that session closed, the first still gets new frames and
+    unsubscribes. The backend relies on both when its depth frames go on a session of their own."""
+    if video is None:
+        report.add("second qi session", "cannot tell (no ALVideoDevice)")
+        return
+    try:
+        handle = str(call(video, "subscribeCamera", SESSION_PROBE, K_DEPTH_CAMERA, K_QVGA, K_DEPTH_COLORSPACE, 5))
+    except (RuntimeError, AttributeError) as exc:
+        report.add("second qi session", f"cannot tell (the depth camera refused a subscription: {exc})")
+        return
+    released = False
+    try:
+        first = _new_frame(video, call, handle, None)
+        second = DepthSession(address, timeout, timeout, Counter())
+        try:
+            listed = handle in second.call("getSubscribers")
+            report.add("second qi session", "accepted, ALVideoDevice answers on it as assumed")
+        except DepthSessionRefused as exc:
+            report.add("second qi session", f"REFUSED: {exc}")
+            report.fix("the robot refuses a second qi session from this computer: the backend then sends the "
+                       "depth frames on its main connection (a warning in its log), where every answer waits "
+                       "behind a 154 kB frame; set the naoqi backend option depth_own_session=False to skip the "
+                       "attempt, use a cable, and report it (docs/naoqi.md)")
+            report.add("camera across sessions", "cannot tell (no second session)")
+            return
+        except BackendUnavailable as exc:
+            listed = False
+            report.add("second qi session", f"accepted, but ALVideoDevice fails on it ({exc})")
+            report.fix("ALVideoDevice fails on a second qi session: set the naoqi backend option "
+                       "depth_own_session=False (depth on the main connection) and report it (docs/naoqi.md)")
+        try:
+            read_there = second.call("getImageRemote", handle) is not None
+        except BackendUnavailable:
+            read_there = False
+        while_open = _new_frame(video, call, handle, first)
+        second.close(wait=True)
+        after = _new_frame(video, call, handle, while_open)
+        try:
+            released = bool(call(video, "unsubscribe", handle)) and handle not in call(video, "getSubscribers")
+        except (RuntimeError, AttributeError):
+            pass
+    finally:
+        if not released:
+            try:
+                call(video, "unsubscribe", handle)
+            except (RuntimeError, AttributeError):
+                pass
+    if first is None:
+        report.add("camera across sessions", "cannot tell (no depth frame)")
+        return
+    _report_across(listed, read_there, bool(while_open), bool(after), released, report)
+
+
+def _report_across(listed: bool, read_there: bool, while_open: bool, after: bool, released: bool,
+                   report: Any) -> None:
+    wrong = [what for what, ok in (("not listed on the second session", listed),
+                                   ("its frames not readable there", read_there),
+                                   ("no new frame while that session was open", while_open),
+                                   ("no new frame after it closed", after),
+                                   ("not released by unsubscribe on its own session", released)) if not ok]
+    if not wrong:
+        report.add("camera across sessions", "a subscription is not tied to one session as assumed (read on "
+                                             "the other, new frames while and after it was open, released)")
+        return
+    report.add("camera across sessions", "NOT as assumed: " + "; ".join(wrong))
+    report.fix("a depth subscription is tied to the qi session that made it, or another session's closing "
+               "stops it: the backend's depth frames on a session of their own may stop or leak a "
+               "subscription; set the naoqi backend option depth_own_session=False and report it (docs/naoqi.md)")
