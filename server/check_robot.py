@@ -90,7 +90,7 @@ def check(robot_url: str, timeout: float = 5.0, min_depth_fps: float = DEPTH_RAT
         return 2, explain_login_failure(text, address) or f"cannot reach the robot at {address.url}: {text}"
     r = Report()
     try:
-        _check_services(session, address, r, min_depth_fps, depth_seconds, facts)
+        _check_services(session, address, r, min_depth_fps, depth_seconds, facts, timeout)
     finally:
         try:
             session.close()
@@ -100,7 +100,7 @@ def check(robot_url: str, timeout: float = 5.0, min_depth_fps: float = DEPTH_RAT
 
 
 def _check_services(session: Any, address: Any, r: Report, min_depth_fps: float, depth_seconds: float,
-                    facts: bool = False) -> None:
+                    facts: bool = False, timeout: float = 5.0) -> None:
     r.add("robot", f"{address.url}" + (f" (login {address.login.user})" if address.login else ""))
     found: dict[str, Any] = {}
     for name in REQUIRED_SERVICES + OPTIONAL_SERVICES:
@@ -133,7 +133,7 @@ def _check_services(session: Any, address: Any, r: Report, min_depth_fps: float,
 
         verify.check_camera_clock(insert_stamp, frame_stamp, r)
         verify.check_camera_name(found["ALMotion"], _call, r)
-        verify.check_second_session(address, found.get("ALVideoDevice"), _call, r)
+        verify.check_second_session(address, found.get("ALVideoDevice"), _call, r, timeout=timeout)
         audio = _try(session, "service", "ALAudioDevice")[0]
         verify.check_process_remote(session, audio, _call, callback_listen_url(address.url), r)
 
