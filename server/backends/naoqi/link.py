@@ -224,6 +224,10 @@ class NaoqiLink:
             return f"the backend was shut down while {what} was on its way to the robot at {self.robot_url}"
         return f"the robot at {self.robot_url} stopped answering while {what} was on its way; reconnecting"
 
+    def _not_connected(self) -> RobotLost:
+        """The error of a call made while the link is down: why it went down, if known."""
+        return RobotLost(self._reason or f"the robot at {self.robot_url} is not connected")
+
     def _has(self, service: str) -> bool:
         with self._lock:
             return service in self._services
@@ -234,7 +238,7 @@ class NaoqiLink:
             if proxy is None:
                 if self._status == "ok":
                     raise BackendUnavailable(f"the robot at {self.robot_url} has no {service} service")
-                raise RobotLost(self._reason or f"the robot at {self.robot_url} is not connected")
+                raise self._not_connected()
             self.call_counts[(threading.current_thread().name, f"{service}.{method}")] += 1
             generation = self._generation
         try:

@@ -204,7 +204,7 @@ class SensorsPart:
         near the end). The first frame, and one older than that, are fetched by the caller."""
         if not self._has("ALVideoDevice"):
             if self._status != "ok":   # lost: say so, as every sensor method does (not a silent None)
-                self._call("ALVideoDevice", "getSubscribers")
+                raise self._not_connected()
             return None
         error, self._depth_error = self._depth_error, None
         if error is not None:
